@@ -1,0 +1,28 @@
+# odilab::core: what every module shares. The only library that links SUNDIALS: the static,
+# position-independent archives go into this shared library with their symbols hidden, so
+# that Simbody's bundled copy of old SUNDIALS symbols cannot clash with them (TOOLCHAIN.md,
+# crash 2). No SUNDIALS type appears in a public header.
+odilab_add_module(core
+  SOURCES
+    src/error.cpp
+    src/grid.cpp
+    src/atomic_file.cpp
+    src/csv_writer.cpp
+    src/json_writer.cpp
+    src/cancellation.cpp
+    src/progress.cpp
+    src/parallel.cpp
+    src/integrator.cpp
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE_DEPS fmt::fmt Threads::Threads SUNDIALS::cvode_static SUNDIALS::arkode_static)
+
+if(NOT BUILD_SHARED_LIBS)
+  message(FATAL_ERROR "odilab_core must be a shared library (it hides the SUNDIALS symbols it links); keep BUILD_SHARED_LIBS=ON")
+endif()
+target_link_options(odilab_core PRIVATE
+  "LINKER:--exclude-libs,libsundials_cvode.a"
+  "LINKER:--exclude-libs,libsundials_arkode.a"
+  "LINKER:--exclude-libs,libsundials_nvecserial.a"
+  "LINKER:--exclude-libs,libsundials_sunmatrixdense.a"
+  "LINKER:--exclude-libs,libsundials_sunlinsoldense.a"
+  "LINKER:--exclude-libs,libsundials_generic.a")

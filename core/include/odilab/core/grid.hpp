@@ -1,0 +1,65 @@
+#pragma once
+
+/// @file
+/// Parameter ranges and cartesian grids, as written on the command line and in configs.
+///
+/// Range syntax (whitespace around tokens is ignored):
+/// * `a`          one value;
+/// * `a,b,c`      a list, kept in the given order;
+/// * `a:b:n`      n >= 1 points from a to b inclusive, evenly spaced (n = 1 needs a == b);
+/// * `a:b:nlog`   n >= 1 points from a to b inclusive, evenly spaced in log10 (a, b > 0).
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace odilab::core {
+
+/// Largest number of points one range may produce.
+inline constexpr std::size_t kMaxRangePoints = 100'000'000;
+
+/// Parses `text` as a range of finite numbers; throws InvalidInput naming `parameter`
+/// (the flag or config key) on malformed or empty input, non-finite numbers, n < 1 or
+/// n > kMaxRangePoints, or a log range with a non-positive end.
+std::vector<double> parse_range(const std::string& parameter, std::string_view text);
+
+/// Parses one finite number (the whole of `text`); throws InvalidInput naming `parameter`.
+double parse_number(const std::string& parameter, std::string_view text);
+
+/// One named axis of a grid.
+struct GridAxis {
+  std::string name;
+  std::vector<double> values;
+};
+
+/// Cartesian product of axes in a stable order: the first axis varies slowest, the last
+/// fastest (row-major), whatever the number of threads that later walks it.
+class Grid {
+ public:
+  /// Appends an axis; throws InvalidInput if `values` is empty or the product of the axis
+  /// sizes would exceed `max_points`.
+  void add_axis(std::string name, std::vector<double> values);
+
+  /// Number of points (the product of the axis sizes; 1 for a grid without axes).
+  std::size_t size() const noexcept { return size_; }
+  const std::vector<GridAxis>& axes() const noexcept { return axes_; }
+  /// Index of the axis called `name`; throws std::out_of_range if there is none.
+  std::size_t axis_index(std::string_view name) const;
+
+  /// Writes the coordinates of point `index` (< size()) into `out` (size axes().size()).
+  void point(std::size_t index, std::span<double> out) const;
+  /// Coordinate of point `index` along axis `axis`.
+  double coordinate(std::size_t index, std::size_t axis) const;
+
+  /// Largest grid allowed.
+  std::size_t max_points = 1'000'000'000;
+
+ private:
+  std::vector<GridAxis> axes_;
+  std::vector<std::size_t> strides_;
+  std::size_t size_ = 1;
+};
+
+}  // namespace odilab::core

@@ -1,0 +1,53 @@
+#include "odilab/core/error.hpp"
+
+#include <fmt/format.h>
+#include <cmath>
+#include <limits>
+
+namespace odilab::core {
+
+InvalidInput::InvalidInput(std::string parameter, std::string value, std::string allowed)
+    : std::invalid_argument(fmt::format("invalid {} = {}: allowed {}", parameter, value, allowed)),
+      parameter_(std::move(parameter)),
+      value_(std::move(value)),
+      allowed_(std::move(allowed)) {}
+
+std::string format_number(double value) {
+  return fmt::format("{}", value);
+}
+
+void require_finite(const std::string& parameter, double value) {
+  if (!std::isfinite(value)) {
+    throw InvalidInput(parameter, format_number(value), "a finite number");
+  }
+}
+
+void require_in_range(const std::string& parameter, double value, double lo, double hi,
+                      const std::string& allowed) {
+  if (std::isfinite(value) && value >= lo && value <= hi) {
+    return;
+  }
+  std::string range = allowed;
+  if (range.empty()) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    if (lo == -inf && hi == inf) {
+      range = "a finite number";
+    } else if (lo == -inf) {
+      range = fmt::format("{} <= {}", parameter, hi);
+    } else if (hi == inf) {
+      range = fmt::format("{} >= {}", parameter, lo);
+    } else {
+      range = fmt::format("{} <= {} <= {}", lo, parameter, hi);
+    }
+  }
+  throw InvalidInput(parameter, format_number(value), range);
+}
+
+void require_positive(const std::string& parameter, double value) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    throw InvalidInput(parameter, format_number(value),
+                       fmt::format("{} > 0 and finite", parameter));
+  }
+}
+
+}  // namespace odilab::core

@@ -1,0 +1,8 @@
+odilab_add_gtest(test_core
+  SOURCES
+    test_error.cpp
+    test_grid.cpp
+    test_writers.cpp
+    test_parallel.cpp
+    test_integrator.cpp
+  LIBS odilab::core fmt::fmt)
