@@ -32,6 +32,7 @@ find_package(Threads REQUIRED)
 include(cmake/OdilabHelpers.cmake)
 
 add_subdirectory(core)
+add_subdirectory(analysis)
 
 if(ODILAB_BUILD_TESTS)
   enable_testing()

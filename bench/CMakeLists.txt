@@ -1,3 +1,4 @@
 find_package(benchmark REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(analysis)

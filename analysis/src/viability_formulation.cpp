@@ -1,0 +1,65 @@
+#include "odilab/analysis/viability_formulation.hpp"
+
+#include "odilab/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace odilab::analysis {
+
+ViabilityFormulation::ViabilityFormulation(const ViabilityParameters& parameters)
+    : parameters_(parameters), deceleration_(parameters.a_max) {
+  core::require_positive("dt", parameters.dt);
+  core::require_in_range("a_max", parameters.a_max, 0.0, std::numeric_limits<double>::max());
+  core::require_positive("a_min", parameters.a_min);
+  if (parameters.a_max == 0.0) {
+    core::require_positive("h_d", parameters.h_d);  // the estimate needs a finite margin
+  } else if (!(parameters.h_d > 0.0)) {
+    throw core::InvalidInput("h_d", core::format_number(parameters.h_d), "h_d > 0 (or inf)");
+  }
+}
+
+RowBound ViabilityFormulation::update(const ConstraintState& state) {
+  require_finite(state);
+  const double hd = state.margin_rate();
+  RowBound row;
+  if (state.h > parameters_.h_d) {
+    active_ = false;
+    return row;
+  }
+  if (!active_) {
+    active_ = true;
+    row.activated = true;
+    if (parameters_.a_max == 0.0) {
+      // Deceleration that stops an approach at hd0 within h_d: hd0^2 / (2 h_d).
+      const double approach = std::min(hd, 0.0);
+      deceleration_ = std::max(parameters_.a_min, approach * approach / (2.0 * parameters_.h_d));
+    }
+  }
+  const double a = deceleration_;
+  const double dt = parameters_.dt;
+  const double h = std::max(state.h, 0.0);
+  // Next-tick viability (Del Prete 2018): w = hd + dt hdd >= -sqrt(2 a (h + dt (hd + w) / 2)),
+  // i.e. w^2 - a dt w - (2 a h + a dt hd) <= 0 for w < 0; continuous limit hd >= -sqrt(2 a h).
+  const double discriminant = a * a * dt * dt + 8.0 * a * h + 4.0 * a * dt * hd;
+  braking_ = discriminant < 0.0;
+  row.active = true;
+  row.kv = 1.0 / dt;
+  if (braking_) {
+    row.hdd_min = a;  // switching (eq. 21): not viable any more, brake fully
+  } else {
+    const double w_min = 0.5 * (a * dt - std::sqrt(discriminant));
+    row.hdd_min = (w_min - hd) / dt;
+  }
+  row.kp = state.h != 0.0 ? -(row.hdd_min + row.kv * hd) / state.h : 0.0;
+  return row;
+}
+
+void ViabilityFormulation::reset() {
+  active_ = false;
+  braking_ = false;
+  deceleration_ = parameters_.a_max;
+}
+
+}  // namespace odilab::analysis

@@ -1,0 +1,9 @@
+odilab_add_gtest(test_analysis
+  SOURCES
+    test_saturated_ode.cpp
+    test_viability.cpp
+    test_adaptive_gains.cpp
+    test_nonlinear_gains.cpp
+    test_trajectory.cpp
+    test_formulations.cpp
+  LIBS odilab::analysis)
