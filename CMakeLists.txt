@@ -33,6 +33,7 @@ include(cmake/OdilabHelpers.cmake)
 
 add_subdirectory(core)
 add_subdirectory(analysis)
+add_subdirectory(controller)
 
 if(ODILAB_BUILD_TESTS)
   enable_testing()

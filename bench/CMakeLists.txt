@@ -2,3 +2,4 @@ find_package(benchmark REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(analysis)
+add_subdirectory(controller)

@@ -3,4 +3,5 @@ include(GoogleTest)
 
 add_subdirectory(core)
 add_subdirectory(analysis)
+add_subdirectory(controller)
 

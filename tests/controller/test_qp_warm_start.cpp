@@ -1,0 +1,91 @@
+// Warm start from the previous active set and reuse of the factorisation of H.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "constructed_qp.hpp"
+#include "odilab/controller/qp/solver.hpp"
+
+namespace odilab::controller::qp {
+namespace {
+
+TEST(QpWarmStart, SameSolutionAsColdInFewerIterationsOnSlowlyChangingSequences) {
+  long cold_iterations = 0;
+  long warm_iterations = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    testing::ConstructionOptions o;
+    o.n = 10 + static_cast<int>(seed % 4) * 20;
+    o.n_eq = o.n / 8;
+    o.n_rows = 2 * o.n;
+    o.active_fraction = 0.6;
+    Problem p = testing::construct_qp(o, seed).problem;
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> normal;
+    Solver cold;
+    Solver warm;
+    for (int k = 0; k < 30; ++k) {
+      for (int i = 0; i < o.n; ++i) {
+        p.g(i) += 0.01 * normal(rng);
+      }
+      for (int i = 0; i < o.n_rows; ++i) {
+        const double shift = 0.005 * normal(rng);
+        p.l(i) += shift;
+        p.u(i) += shift;
+      }
+      const Result& rc = cold.solve(p);
+      const Result& rw = warm.solve(p, warm.result().active);
+      ASSERT_EQ(rc.status, Status::Optimal) << rc.message();
+      ASSERT_EQ(rw.status, Status::Optimal) << rw.message();
+      EXPECT_LE((rw.x - rc.x).lpNorm<Eigen::Infinity>(),
+                1e-8 * std::max(1.0, rc.x.lpNorm<Eigen::Infinity>()))
+          << "seed " << seed << " step " << k;
+      EXPECT_NEAR(rw.objective, rc.objective, 1e-9 * std::max(1.0, std::abs(rc.objective)));
+      EXPECT_LE(rw.kkt.max(), 1e-8);
+      EXPECT_EQ(rw.factorization_reused, k > 0);
+      cold_iterations += rc.iterations;
+      warm_iterations += rw.iterations;
+    }
+  }
+  EXPECT_LT(warm_iterations, cold_iterations / 3)
+      << "warm " << warm_iterations << ", cold " << cold_iterations;
+}
+
+TEST(QpWarmStart, WrongOrStaleWarmStartsStillGiveTheSolution) {
+  testing::ConstructionOptions o;
+  o.n = 30;
+  o.n_eq = 3;
+  o.n_rows = 50;
+  const testing::ConstructedQp c = testing::construct_qp(o, 7);
+  ActiveSet all_upper;
+  all_upper.rows.assign(o.n_rows, Side::Upper);
+  all_upper.bounds.assign(o.n, Side::Lower);
+  Solver solver;
+  const Result& r = solver.solve(c.problem, all_upper);
+  ASSERT_EQ(r.status, Status::Optimal) << r.message();
+  EXPECT_LE((r.x - c.x).lpNorm<Eigen::Infinity>(), 1e-8 * std::max(1.0, c.x.norm()));
+  ActiveSet wrong_size;
+  wrong_size.rows.assign(3, Side::Lower);
+  EXPECT_EQ(solver.solve(c.problem, wrong_size).status, Status::Optimal);
+  EXPECT_LE((solver.result().x - c.x).lpNorm<Eigen::Infinity>(), 1e-8 * std::max(1.0, c.x.norm()));
+}
+
+TEST(QpWarmStart, FactorisationIsRecomputedWhenHChanges) {
+  testing::ConstructionOptions o;
+  o.n = 12;
+  Problem p = testing::construct_qp(o, 3).problem;
+  Solver solver;
+  EXPECT_FALSE(solver.solve(p).factorization_reused);
+  EXPECT_TRUE(solver.solve(p).factorization_reused);
+  const Eigen::VectorXd x_before = solver.result().x;
+  p.H *= 2.0;
+  const Result& r = solver.solve(p);
+  EXPECT_FALSE(r.factorization_reused);
+  ASSERT_EQ(r.status, Status::Optimal);
+  Solver fresh;
+  EXPECT_LE((fresh.solve(p).x - r.x).norm(), 1e-12 * std::max(1.0, r.x.norm()));
+  EXPECT_GT((r.x - x_before).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace odilab::controller::qp
