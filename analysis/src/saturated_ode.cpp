@@ -133,9 +133,14 @@ Minimum SaturatedOde::minimum() const {
   if (hd0_ * p_ > 0.0 && root_ * std::abs(hd0_) < std::abs(p_)) {
     const double r = hd0_ / p_;
     const double t_star = root_ > 0.0 ? std::atanh(root_ * r) / root_ : r;
-    const double y_star = state(t_star).y;
-    if (y_star < best.value_m) {
-      best = {t_star, y_star, MinimumKind::Interior};
+    // On the viability boundary (hd0 = lambda_2 h0, e.g. the activation state under its own
+    // eq. 27 gains) s r rounds to 1 and t* = inf: the stationary point is never reached and
+    // the asymptote below applies.
+    if (std::isfinite(t_star)) {
+      const double y_star = state(t_star).y;
+      if (y_star < best.value_m) {
+        best = {t_star, y_star, MinimumKind::Interior};
+      }
     }
   }
   if (0.0 < best.value_m) {

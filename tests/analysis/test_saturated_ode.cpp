@@ -1,5 +1,6 @@
 // Closed forms of the saturated ODE against numerical integration and the matrix exponential.
 
+#include "odilab/analysis/adaptive_gains.hpp"
 #include "odilab/analysis/saturated_ode.hpp"
 #include "odilab/core/error.hpp"
 #include "odilab/core/integrator.hpp"
@@ -191,6 +192,33 @@ TEST(SaturatedOdeMinimum, AgreesWithDenseGridOnRandomStates) {
     EXPECT_NEAR(m.value_m, grid_min, 1e-5) << i;
     EXPECT_EQ(m.value_m >= 0.0, ode.viable()) << i;
   }
+}
+
+// Activation states under their own eq. 27 gains lie on the viability boundary, where the
+// stationary point of y is at t = inf (found by the CLI tests: atanh(1) made minimum() throw).
+TEST(SaturatedOdeMinimum, TightStatesHaveAnAsymptoticInfimum) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> h_dist(1e-3, 0.1);
+  std::uniform_real_distribution<double> hd_dist(-2.0, -1e-3);
+  std::uniform_real_distribution<double> xi_dist(1.0, 3.0);
+  int asymptotic = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double h0 = i == 0 ? 0.014375 : h_dist(rng);
+    const double hd0 = i == 0 ? -0.426 : hd_dist(rng);
+    const AdaptiveGains a = adaptive_gains(h0, hd0, i == 0 ? 1.2 : xi_dist(rng));
+    if (a.rule != AdaptiveGainsRule::Eq27) {
+      continue;
+    }
+    const SaturatedOde ode(a.gains, h0, hd0);
+    Minimum m{};
+    ASSERT_NO_THROW(m = ode.minimum()) << "h0 = " << h0 << ", hd0 = " << hd0;
+    // y = h0 exp(lambda_2 t) up to rounding: the infimum is 0 (or a rounding-sized dip).
+    EXPECT_NE(m.kind, MinimumKind::AtStart);
+    EXPECT_GE(m.value_m, -1e-12 * h0);
+    EXPECT_LE(m.value_m, 1e-12 * h0);
+    asymptotic += m.kind == MinimumKind::Asymptotic ? 1 : 0;
+  }
+  EXPECT_GT(asymptotic, 0);
 }
 
 }  // namespace
