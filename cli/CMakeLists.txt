@@ -1,0 +1,14 @@
+# The `odilab` executable. Subcommands live one per file in src/.
+add_executable(odilab
+  src/main.cpp
+  src/options.cpp
+  src/gain_source.cpp
+  src/gains_command.cpp
+  src/viable_map_command.cpp
+  src/portrait_command.cpp
+  src/qp_command.cpp)
+target_link_libraries(odilab PRIVATE odilab::analysis odilab::controller odilab::core
+  Boost::program_options fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(odilab PRIVATE ODILAB_VERSION="${PROJECT_VERSION}")
+odilab_set_warnings(odilab)
+install(TARGETS odilab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

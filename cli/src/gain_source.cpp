@@ -1,0 +1,63 @@
+#include "gain_source.hpp"
+
+#include <fmt/format.h>
+
+#include "odilab/core/error.hpp"
+
+namespace odilab::cli {
+
+GainSource gain_source(const po::variables_map& vm, bool allow_adaptive) {
+  const std::string text = vm["gains"].as<std::string>();
+  if (text == "fixed") {
+    return GainSource::Fixed;
+  }
+  if (text == "adaptive-at") {
+    return GainSource::AdaptiveAt;
+  }
+  if (text == "adaptive" && allow_adaptive) {
+    return GainSource::Adaptive;
+  }
+  throw core::InvalidInput(
+      "--gains", fmt::format("'{}'", text),
+      allow_adaptive ? "fixed, adaptive or adaptive-at" : "fixed or adaptive-at");
+}
+
+const char* to_string(GainSource source) {
+  switch (source) {
+    case GainSource::Fixed:
+      return "fixed";
+    case GainSource::Adaptive:
+      return "adaptive";
+    case GainSource::AdaptiveAt:
+      return "adaptive-at";
+  }
+  return "unknown";
+}
+
+void add_policy_options(po::options_description& options) {
+  const analysis::AdaptiveGainsPolicy defaults;
+  options.add_options()  //
+      ("kv-min", po::value<std::string>(),
+       fmt::format("smallest adaptive Kv [1/s] (default {})", defaults.kv_min).c_str())  //
+      ("kv-max", po::value<std::string>(),
+       fmt::format("largest adaptive Kv [1/s] (default {})", defaults.kv_max).c_str())  //
+      ("allow-underdamped", po::bool_switch(),
+       "accept xi < 1 (the comparison lemma then fails; for studies of that failure)");
+}
+
+analysis::AdaptiveGainsPolicy policy(const po::variables_map& vm) {
+  analysis::AdaptiveGainsPolicy p;
+  p.kv_min = number_or(vm, "kv-min", p.kv_min);
+  p.kv_max = number_or(vm, "kv-max", p.kv_max);
+  p.allow_underdamped = vm["allow-underdamped"].as<bool>();
+  try {
+    analysis::require_valid(p);
+  } catch (const core::InvalidInput& e) {
+    // Report the flag as the user wrote it.
+    throw core::InvalidInput(e.parameter() == "kv_min" ? "--kv-min" : "--kv-max", e.value(),
+                             e.allowed());
+  }
+  return p;
+}
+
+}  // namespace odilab::cli
