@@ -34,6 +34,7 @@ include(cmake/OdilabHelpers.cmake)
 add_subdirectory(core)
 add_subdirectory(analysis)
 add_subdirectory(controller)
+add_subdirectory(notebooks_export)
 add_subdirectory(cli)
 
 if(ODILAB_BUILD_TESTS)

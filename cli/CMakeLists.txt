@@ -6,8 +6,10 @@ add_executable(odilab
   src/gains_command.cpp
   src/viable_map_command.cpp
   src/portrait_command.cpp
-  src/qp_command.cpp)
-target_link_libraries(odilab PRIVATE odilab::analysis odilab::controller odilab::core
+  src/qp_command.cpp
+  src/notebook_command.cpp
+  src/plot_command.cpp)
+target_link_libraries(odilab PRIVATE odilab::notebooks_export odilab::analysis odilab::controller odilab::core
   Boost::program_options fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(odilab PRIVATE ODILAB_VERSION="${PROJECT_VERSION}")
 odilab_set_warnings(odilab)

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(analysis)
 add_subdirectory(controller)
+add_subdirectory(notebooks)
 add_subdirectory(cli)
 
 

@@ -26,6 +26,10 @@ constexpr Subcommand kSubcommands[] = {
      odilab::cli::run_viable_map},
     {"portrait", "phase portrait of the saturated ODE with its eigenvector directions (CSV)",
      odilab::cli::run_portrait},
+    {"notebook", "write (and optionally execute) a Jupyter notebook for a results folder",
+     odilab::cli::run_notebook},
+    {"plot", "draw a results folder's main figures as PNG and SVG with gnuplot",
+     odilab::cli::run_plot},
     {"qp", "solve a QP file in the Maros-Meszaros text format", odilab::cli::run_qp},
 };
 
@@ -75,7 +79,7 @@ int main(int argc, char** argv) {
   }
   fmt::print(
       stderr,
-      "odilab: unknown command '{}': allowed gains, viable-map, portrait, qp (odilab --help)\n",
+      "odilab: unknown command '{}': allowed gains, viable-map, portrait, notebook, plot, qp (odilab --help)\n",
       name);
   return 2;
 }

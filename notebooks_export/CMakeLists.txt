@@ -1,0 +1,23 @@
+# odilab::notebooks_export: Jupyter notebooks (nbformat 4) and gnuplot figures from results folders.
+#
+# The notebook code lives in templates/*.py; at build time embed_templates.cmake turns them
+# into raw string literals of a generated source, so the library (and the installed odilab
+# binary) carries them and needs no source tree.
+file(GLOB ODILAB_NOTEBOOKS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB ODILAB_NOTEBOOK_TEMPLATES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/templates/*.py)
+set(ODILAB_EMBEDDED_TEMPLATES ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_templates.cpp)
+add_custom_command(
+  OUTPUT ${ODILAB_EMBEDDED_TEMPLATES}
+  COMMAND ${CMAKE_COMMAND} -DTEMPLATES_DIR=${CMAKE_CURRENT_SOURCE_DIR}/templates
+          -DOUTPUT=${ODILAB_EMBEDDED_TEMPLATES} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_templates.cmake
+  DEPENDS ${ODILAB_NOTEBOOK_TEMPLATES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_templates.cmake
+  COMMENT "Embedding the notebook templates"
+  VERBATIM)
+odilab_add_module(notebooks_export
+  SOURCES ${ODILAB_NOTEBOOKS_SOURCES} ${ODILAB_EMBEDDED_TEMPLATES}
+  PUBLIC_DEPS odilab::core
+  PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+target_include_directories(odilab_notebooks_export PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The template files themselves (tests compare them with the embedded copies).
+target_compile_definitions(odilab_notebooks_export PRIVATE
+  ODILAB_NOTEBOOK_TEMPLATES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/templates")

@@ -1,0 +1,38 @@
+#pragma once
+
+/// @file
+/// The main figures of a results folder as PNG and SVG, drawn by gnuplot.
+///
+/// viable-map: the viable region (viable_map) and the minimum of h (min_h_map) as images
+/// over (h0, hd0), for the first combination of the other swept parameters. portrait: the
+/// trajectories in the (h, hd) plane with the eigen-directions (portrait). Any other CSV
+/// (sweeps, verify, time series): its numeric columns against t_s or its first column, one
+/// panel each (figure named after the CSV).
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "odilab/notebooks_export/results_folder.hpp"
+
+namespace odilab::notebooks_export {
+
+enum class PlotFormat { Png, Svg, Both };
+
+/// "png", "svg" or "both"; throws core::InvalidInput naming `parameter` otherwise.
+PlotFormat parse_plot_format(const std::string& text, const std::string& parameter = "--format");
+
+/// `gnuplot` is not on PATH.
+class GnuplotNotFound : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Draws the figures of `folder` into folder.dir / "figures" (created if needed), each file
+/// written atomically, and returns the files written. Throws GnuplotNotFound or
+/// std::runtime_error (gnuplot failed; its first error line).
+std::vector<std::filesystem::path> plot_results_folder(const ResultsFolder& folder,
+                                                       PlotFormat format);
+
+}  // namespace odilab::notebooks_export

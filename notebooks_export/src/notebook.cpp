@@ -1,0 +1,354 @@
+#include "odilab/notebooks_export/notebook.hpp"
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "odilab/core/atomic_file.hpp"
+#include "odilab/notebooks_export/templates.hpp"
+#include "process.hpp"
+
+namespace odilab::notebooks_export {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr std::size_t kMaxGenericCells = 10;
+constexpr std::size_t kMaxTimeSeriesCells = 6;
+constexpr std::size_t kMaxJsonCells = 5;
+constexpr std::size_t kMaxParameterRows = 80;
+
+/// nbformat stores a cell's source as its lines, each but the last ending with '\n'.
+json source_lines(const std::string& text) {
+  json lines = json::array();
+  std::size_t pos = 0;
+  std::string trimmed = text;
+  while (!trimmed.empty() && trimmed.back() == '\n') {
+    trimmed.pop_back();
+  }
+  while (pos < trimmed.size()) {
+    const std::size_t nl = trimmed.find('\n', pos);
+    if (nl == std::string::npos) {
+      lines.push_back(trimmed.substr(pos));
+      break;
+    }
+    lines.push_back(trimmed.substr(pos, nl - pos + 1));
+    pos = nl + 1;
+  }
+  return lines;
+}
+
+class NotebookBuilder {
+ public:
+  void markdown(const std::string& text) {
+    cells_.push_back({{"cell_type", "markdown"},
+                      {"id", next_id()},
+                      {"metadata", json::object()},
+                      {"source", source_lines(text)}});
+  }
+  void code(const std::string& text) {
+    cells_.push_back({{"cell_type", "code"},
+                      {"execution_count", nullptr},
+                      {"id", next_id()},
+                      {"metadata", json::object()},
+                      {"outputs", json::array()},
+                      {"source", source_lines(text)}});
+  }
+  void code_template(const std::string& name,
+                     const std::map<std::string, std::string>& values = {}) {
+    code(fill_template(template_text(name), values));
+  }
+  json finish() {
+    return {
+        {"cells", cells_},
+        {"metadata",
+         {{"kernelspec",
+           {{"display_name", "Python 3 (ipykernel)"}, {"language", "python"}, {"name", "python3"}}},
+          {"language_info", {{"name", "python"}}},
+          {"odilab", {{"generator", "odilab notebook"}}}}},
+        {"nbformat", 4},
+        {"nbformat_minor", 5}};
+  }
+
+ private:
+  std::string next_id() { return fmt::format("odilab-{:02}", ++count_); }
+  json cells_ = json::array();
+  int count_ = 0;
+};
+
+std::string markdown_escape(std::string text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|' || c == '*' || c == '_' || c == '`' || c == '<' || c == '>') {
+      out.push_back('\\');
+    }
+    out.push_back(c == '\n' ? ' ' : c);
+  }
+  return out;
+}
+
+std::string scalar_text(const json& v) {
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+/// run.json flattened to (dotted key, value) rows; {count, first, last} objects (grid axes)
+/// become one row.
+void parameter_rows(const json& value, const std::string& prefix,
+                    std::vector<std::pair<std::string, std::string>>& rows) {
+  if (value.is_object()) {
+    if (value.contains("count") && value.contains("first") && value.contains("last") &&
+        value.size() == 3) {
+      const bool one = value["count"] == 1;
+      rows.emplace_back(prefix,
+                        one ? scalar_text(value["first"])
+                            : fmt::format("{} values from {} to {}", scalar_text(value["count"]),
+                                          scalar_text(value["first"]), scalar_text(value["last"])));
+      return;
+    }
+    for (const auto& [key, item] : value.items()) {
+      parameter_rows(item, prefix.empty() ? key : prefix + "." + key, rows);
+    }
+    return;
+  }
+  if (value.is_array()) {
+    bool scalars = true;
+    std::string joined;
+    for (const auto& item : value) {
+      scalars = scalars && !item.is_structured();
+      if (!joined.empty()) {
+        joined += ' ';
+      }
+      joined += scalar_text(item);
+    }
+    rows.emplace_back(prefix, scalars ? joined : value.dump());
+    return;
+  }
+  rows.emplace_back(prefix, scalar_text(value));
+}
+
+std::string title_markdown(const ResultsFolder& folder, const json& run) {
+  const std::string command = folder.command.empty() ? "(unknown command)" : folder.command;
+  std::string name = fs::absolute(folder.dir).lexically_normal().filename().string();
+  if (name.empty()) {
+    name = fs::absolute(folder.dir).lexically_normal().parent_path().filename().string();
+  }
+  std::string text =
+      fmt::format("# odilab {}: {}\n\n", markdown_escape(command), markdown_escape(name));
+  if (run.contains("arguments") && run["arguments"].is_array()) {
+    std::string line = "odilab " + folder.command;
+    for (const auto& a : run["arguments"]) {
+      line += ' ';
+      line += scalar_text(a);
+    }
+    text += fmt::format("Written by `{}`.\n\n", line);
+  }
+  text +=
+      "Generated by `odilab notebook`; every path is relative to the results folder, where the "
+      "kernel runs (Kernel > Restart & Run All redraws the figures from the CSV files).\n\n"
+      "## Parameters (run.json)\n\n| parameter | value |\n|---|---|\n";
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const auto& [key, item] : run.items()) {
+    if (key != "arguments") {
+      parameter_rows(item, key, rows);
+    }
+  }
+  std::size_t shown = 0;
+  for (const auto& [key, value] : rows) {
+    if (++shown > kMaxParameterRows) {
+      text += fmt::format("| ... | {} more in run.json |\n", rows.size() - kMaxParameterRows);
+      break;
+    }
+    text += fmt::format("| {} | {} |\n", markdown_escape(key), markdown_escape(value));
+  }
+  return text;
+}
+
+std::string main_csv_of_viable_map(const ResultsFolder& folder, const json& run) {
+  if (run.contains("csv") && run["csv"].is_string() &&
+      folder.find_csv(run["csv"].get<std::string>()) != nullptr) {
+    return run["csv"].get<std::string>();
+  }
+  for (const char* name : {"viable_map.csv", "viable_map.partial.csv"}) {
+    if (folder.find_csv(name) != nullptr) {
+      return name;
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string notebook_json(const ResultsFolder& folder) {
+  const json run = json::parse(folder.run_json, nullptr, false);
+  NotebookBuilder nb;
+  nb.markdown(title_markdown(folder, run.is_object() ? run : json::object()));
+  nb.code_template("setup.py");
+
+  std::set<std::string> used;
+  const auto is_used = [&](const CsvFile& f) { return used.count(f.path) != 0U; };
+
+  if (folder.command == "viable-map") {
+    const std::string csv = main_csv_of_viable_map(folder, run);
+    if (csv.empty()) {
+      nb.markdown("## Viable-region map\n\nThis folder has no viable_map.csv.");
+    } else {
+      used.insert(csv);
+      nb.markdown("## Viable-region map\n\nFrom `" + csv +
+                  "`: viability and the minimum of h over the initial states (h0, hd0).");
+      nb.code_template("viable_map.py", {{"CSV", python_string(csv)}});
+    }
+  } else if (folder.command == "portrait") {
+    if (folder.find_csv("portrait.csv") == nullptr) {
+      nb.markdown("## Phase portrait\n\nThis folder has no portrait.csv.");
+    } else {
+      used.insert({"portrait.csv", "trajectories.csv", "eigenvectors.csv"});
+      nb.markdown(
+          "## Phase portrait\n\nFrom `portrait.csv`, `trajectories.csv` and `eigenvectors.csv`.");
+      nb.code_template("portrait.py", {{"CSV", python_string("portrait.csv")},
+                                       {"TRAJECTORIES_CSV", python_string("trajectories.csv")},
+                                       {"EIGENVECTORS_CSV", python_string("eigenvectors.csv")}});
+    }
+  } else if (folder.command == "sweep") {
+    for (const auto& f : folder.csv_files) {
+      if (!f.is_time_series() && f.path.find('/') == std::string::npos) {
+        used.insert(f.path);
+        nb.markdown(fmt::format(
+            "## Sweep: {}\n\nOne row per case; each metric against the swept parameter.",
+            markdown_escape(f.path)));
+        nb.code_template("sweep.py", {{"CSV", python_string(f.path)}});
+      }
+    }
+  } else if (!folder.command.empty() && folder.command != "verify") {
+    nb.markdown(fmt::format(
+        "*Note: odilab notebook has no figures specific to the command `{}`; every CSV file is "
+        "shown with its numeric columns against its first column.*",
+        markdown_escape(folder.command)));
+  }
+
+  // JSON files (summary.json of verify, ...).
+  std::size_t json_cells = 0;
+  for (const auto& j : folder.json_files) {
+    if (json_cells++ == kMaxJsonCells) {
+      nb.markdown(fmt::format("*{} more JSON files are not shown.*",
+                              folder.json_files.size() - kMaxJsonCells));
+      break;
+    }
+    nb.markdown(fmt::format("## {}", markdown_escape(j)));
+    nb.code_template("json_file.py", {{"JSON", python_string(j)}});
+  }
+
+  // Time series anywhere in the folder.
+  std::vector<std::string> series;
+  for (const auto& f : folder.csv_files) {
+    if (!is_used(f) && f.is_time_series()) {
+      series.push_back(f.path);
+      used.insert(f.path);
+    }
+  }
+  if (!series.empty()) {
+    nb.markdown("## Time series\n\nh with the bound, hd and hdd against time.");
+    nb.code_template("time_series_helpers.py");
+    for (std::size_t i = 0; i < series.size() && i < kMaxTimeSeriesCells; ++i) {
+      nb.code_template("time_series.py", {{"CSV", python_string(series[i])}});
+    }
+    if (series.size() > kMaxTimeSeriesCells) {
+      nb.markdown(
+          fmt::format("*{} more time series are not shown (for example `{}`): copy the "
+                      "cell above and change the file name.*",
+                      series.size() - kMaxTimeSeriesCells, markdown_escape(series.back())));
+    }
+  }
+
+  // Every other CSV: numeric columns against the first column.
+  std::size_t generic = 0;
+  std::size_t others = 0;
+  for (const auto& f : folder.csv_files) {
+    others += is_used(f) ? 0U : 1U;
+  }
+  for (const auto& f : folder.csv_files) {
+    if (is_used(f)) {
+      continue;
+    }
+    if (generic++ == kMaxGenericCells) {
+      nb.markdown(fmt::format("*{} more CSV files are not shown.*", others - kMaxGenericCells));
+      break;
+    }
+    nb.markdown(fmt::format("## {}", markdown_escape(f.path)));
+    nb.code_template("generic.py", {{"CSV", python_string(f.path)}});
+  }
+  if (folder.csv_files.empty()) {
+    nb.markdown("*This results folder has no CSV file.*");
+  }
+  return nb.finish().dump(1) + "\n";
+}
+
+fs::path write_notebook(const ResultsFolder& folder, const std::string& name) {
+  const fs::path target = folder.dir / name;
+  core::write_file_atomically(target, notebook_json(folder), "RESULTS_DIR");
+  return target;
+}
+
+ExecuteResult execute_notebook(const fs::path& notebook, const ExecuteOptions& options) {
+  const auto jupyter = detail::find_on_path("jupyter");
+  if (!jupyter) {
+    throw JupyterNotFound(
+        "jupyter is not installed (not on PATH): install the Debian packages jupyter-nbconvert "
+        "python3-ipykernel python3-matplotlib python3-pandas (scripts/setup does)");
+  }
+  const fs::path dir = notebook.has_parent_path() ? notebook.parent_path() : fs::path(".");
+  const std::string name = notebook.filename().string();
+  const std::string stem = notebook.stem().string();
+  const std::vector<std::pair<std::string, std::string>> env = {
+      {"PYDEVD_DISABLE_FILE_VALIDATION", "1"}};
+  const fs::path log = dir / (stem + ".log");
+
+  const auto fail = [&](const std::string& what, const detail::ProcessResult& r) {
+    core::write_file_atomically(log, r.output, "RESULTS_DIR");
+    const std::string last = detail::last_line(r.output);
+    throw std::runtime_error(fmt::format("{} (jupyter nbconvert exit {}): {}; full log in {}", what,
+                                         r.code, last.empty() ? "no output" : last, log.string()));
+  };
+
+  // nbconvert appends the extension to --output: ".STEM.executing" -> ".STEM.executing.ipynb".
+  const std::string executing = "." + stem + ".executing";
+  ExecuteResult result;
+  {
+    const auto r = detail::run_process(
+        *jupyter,
+        {"nbconvert", "--to", "notebook", "--execute", name, "--output", executing,
+         fmt::format("--ExecutePreprocessor.timeout={}", options.cell_timeout_s)},
+        dir, env);
+    std::error_code ec;
+    if (!r.exited || r.code != 0) {
+      fs::remove(dir / (executing + ".ipynb"), ec);
+      fail("executing " + name + " failed", r);
+    }
+    fs::rename(dir / (executing + ".ipynb"), notebook);
+    result.notebook = notebook;
+  }
+  if (options.html) {
+    // The notebook holds its outputs now: converting it needs no second execution.
+    const fs::path html_target = dir / options.html_name;
+    const std::string html_stem =
+        fmt::format(".{}.converting", fs::path(options.html_name).stem().string());
+    const auto r = detail::run_process(
+        *jupyter,
+        {"nbconvert", "--to", "html", "--embed-images", "--no-input", name, "--output", html_stem},
+        dir, env);
+    std::error_code ec;
+    if (!r.exited || r.code != 0) {
+      fs::remove(dir / (html_stem + ".html"), ec);
+      fail("converting " + name + " to HTML failed", r);
+    }
+    fs::rename(dir / (html_stem + ".html"), html_target);
+    result.html = html_target;
+  }
+  std::error_code ec;
+  fs::remove(log, ec);
+  return result;
+}
+
+}  // namespace odilab::notebooks_export

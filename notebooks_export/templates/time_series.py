@@ -1,0 +1,2 @@
+ts = read_results_csv({{CSV}})
+plot_time_series(ts, {{CSV}})

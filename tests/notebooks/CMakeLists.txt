@@ -1,0 +1,7 @@
+# Notebooks and figures of results folders: the templates, the notebook writer, execution of
+# the generated notebooks under nbconvert (Jupyter must be installed: the tests fail, not
+# skip, without it) and `odilab plot` with gnuplot. The tests run bin/odilab.
+odilab_add_gtest(test_notebooks
+  SOURCES test_notebooks.cpp
+  LIBS odilab::notebooks_export odilab::core nlohmann_json::nlohmann_json fmt::fmt)
+add_dependencies(test_notebooks odilab)
