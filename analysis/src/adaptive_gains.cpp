@@ -36,9 +36,12 @@ std::string_view to_string(AdaptiveGainsRule rule) {
 
 void require_valid(const AdaptiveGainsPolicy& policy) {
   core::require_positive("kv_min", policy.kv_min);
-  core::require_in_range(
-      "kv_max", policy.kv_max, policy.kv_min, std::numeric_limits<double>::max(),
-      "kv_min <= kv_max, finite (kv_min = " + core::format_number(policy.kv_min) + ")");
+  if (!(std::isfinite(policy.kv_max) && policy.kv_max >= policy.kv_min)) {
+    // Built only on failure: adaptive_gains() runs at every activation of a control loop.
+    throw core::InvalidInput(
+        "kv_max", core::format_number(policy.kv_max),
+        "kv_min <= kv_max, finite (kv_min = " + core::format_number(policy.kv_min) + ")");
+  }
 }
 
 double eq27_kv(double rate, double xi) {

@@ -16,18 +16,18 @@ std::string format_number(double value) {
   return fmt::format("{}", value);
 }
 
-void require_finite(const std::string& parameter, double value) {
+void require_finite(std::string_view parameter, double value) {
   if (!std::isfinite(value)) {
-    throw InvalidInput(parameter, format_number(value), "a finite number");
+    throw InvalidInput(std::string(parameter), format_number(value), "a finite number");
   }
 }
 
-void require_in_range(const std::string& parameter, double value, double lo, double hi,
-                      const std::string& allowed) {
+void require_in_range(std::string_view parameter, double value, double lo, double hi,
+                      std::string_view allowed) {
   if (std::isfinite(value) && value >= lo && value <= hi) {
     return;
   }
-  std::string range = allowed;
+  std::string range(allowed);
   if (range.empty()) {
     constexpr double inf = std::numeric_limits<double>::infinity();
     if (lo == -inf && hi == inf) {
@@ -40,12 +40,12 @@ void require_in_range(const std::string& parameter, double value, double lo, dou
       range = fmt::format("{} <= {} <= {}", lo, parameter, hi);
     }
   }
-  throw InvalidInput(parameter, format_number(value), range);
+  throw InvalidInput(std::string(parameter), format_number(value), range);
 }
 
-void require_positive(const std::string& parameter, double value) {
+void require_positive(std::string_view parameter, double value) {
   if (!(std::isfinite(value) && value > 0.0)) {
-    throw InvalidInput(parameter, format_number(value),
+    throw InvalidInput(std::string(parameter), format_number(value),
                        fmt::format("{} > 0 and finite", parameter));
   }
 }

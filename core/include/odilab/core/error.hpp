@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace odilab::core {
 
@@ -33,15 +34,18 @@ class InvalidInput : public std::invalid_argument {
 /// Formats a double the way error messages and CSV files show it (shortest round-trip form).
 std::string format_number(double value);
 
+// The checks take string_views so that a passing check never allocates (they run in control
+// loops); the strings are built only when they throw.
+
 /// Throws InvalidInput unless `value` is finite.
-void require_finite(const std::string& parameter, double value);
+void require_finite(std::string_view parameter, double value);
 
 /// Throws InvalidInput unless `value` is finite and `lo <= value <= hi` (use +-infinity for an
 /// open side); `allowed` describes the range in words when the default is not clear enough.
-void require_in_range(const std::string& parameter, double value, double lo, double hi,
-                      const std::string& allowed = {});
+void require_in_range(std::string_view parameter, double value, double lo, double hi,
+                      std::string_view allowed = {});
 
 /// Throws InvalidInput unless `value` is finite and `value > 0`.
-void require_positive(const std::string& parameter, double value);
+void require_positive(std::string_view parameter, double value);
 
 }  // namespace odilab::core
