@@ -3,8 +3,16 @@
 # The notebook code lives in templates/*.py; at build time embed_templates.cmake turns them
 # into raw string literals of a generated source, so the library (and the installed odilab
 # binary) carries them and needs no source tree.
-file(GLOB ODILAB_NOTEBOOKS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-file(GLOB ODILAB_NOTEBOOK_TEMPLATES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/templates/*.py)
+set(ODILAB_NOTEBOOK_TEMPLATES
+  templates/generic.py
+  templates/json_file.py
+  templates/portrait.py
+  templates/setup.py
+  templates/sweep.py
+  templates/time_series.py
+  templates/time_series_helpers.py
+  templates/viable_map.py)
+list(TRANSFORM ODILAB_NOTEBOOK_TEMPLATES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(ODILAB_EMBEDDED_TEMPLATES ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_templates.cpp)
 add_custom_command(
   OUTPUT ${ODILAB_EMBEDDED_TEMPLATES}
@@ -14,10 +22,13 @@ add_custom_command(
   COMMENT "Embedding the notebook templates"
   VERBATIM)
 odilab_add_module(notebooks_export
-  SOURCES ${ODILAB_NOTEBOOKS_SOURCES} ${ODILAB_EMBEDDED_TEMPLATES}
+  SOURCES
+    src/notebook.cpp
+    src/plot.cpp
+    src/process.cpp
+    src/results_folder.cpp
+    src/templates.cpp
+    ${ODILAB_EMBEDDED_TEMPLATES}
   PUBLIC_DEPS odilab::core
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 target_include_directories(odilab_notebooks_export PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# The template files themselves (tests compare them with the embedded copies).
-target_compile_definitions(odilab_notebooks_export PRIVATE
-  ODILAB_NOTEBOOK_TEMPLATES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/templates")

@@ -6,7 +6,8 @@
 
 int main() {
   const auto p = odilab::analysis::poles({4.0, 4.0});
-  const bool ok = std::abs(p.lambda_1.real() + 2.0) < 1e-12 && std::abs(p.lambda_2.real() + 2.0) < 1e-12;
+  const bool ok =
+      std::abs(p.lambda_1.real() + 2.0) < 1e-12 && std::abs(p.lambda_2.real() + 2.0) < 1e-12;
   std::printf("lambda = %g, %g\n", p.lambda_1.real(), p.lambda_2.real());
   return ok ? 0 : 1;
 }
