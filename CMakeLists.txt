@@ -34,6 +34,8 @@ include(cmake/OdilabHelpers.cmake)
 add_subdirectory(core)
 add_subdirectory(analysis)
 add_subdirectory(controller)
+add_subdirectory(plants)
+add_subdirectory(studies)
 add_subdirectory(notebooks_export)
 add_subdirectory(cli)
 

@@ -7,9 +7,12 @@ add_executable(odilab
   src/viable_map_command.cpp
   src/portrait_command.cpp
   src/qp_command.cpp
+  src/verify_command.cpp
+  src/sweep_command.cpp
+  src/tune_command.cpp
   src/notebook_command.cpp
   src/plot_command.cpp)
-target_link_libraries(odilab PRIVATE odilab::notebooks_export odilab::analysis odilab::controller odilab::core
+target_link_libraries(odilab PRIVATE odilab::studies odilab::notebooks_export odilab::analysis odilab::controller odilab::plants odilab::core
   Boost::program_options fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(odilab PRIVATE ODILAB_VERSION="${PROJECT_VERSION}")
 odilab_set_warnings(odilab)

@@ -4,9 +4,10 @@ include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(analysis)
 add_subdirectory(controller)
+add_subdirectory(plants)
+add_subdirectory(studies)
 add_subdirectory(notebooks)
 add_subdirectory(cli)
-
 
 # find_package(odilab) from an installed tree, as a downstream project would use it.
 add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR})

@@ -19,6 +19,9 @@ int run_gains(const Args& args);
 int run_viable_map(const Args& args);
 int run_portrait(const Args& args);
 int run_qp(const Args& args);
+int run_verify(const Args& args);
+int run_sweep(const Args& args);
+int run_tune(const Args& args);
 int run_notebook(const Args& args);
 int run_plot(const Args& args);
 

@@ -26,6 +26,12 @@ constexpr Subcommand kSubcommands[] = {
      odilab::cli::run_viable_map},
     {"portrait", "phase portrait of the saturated ODE with its eigenvector directions (CSV)",
      odilab::cli::run_portrait},
+    {"verify",
+     "numerical checks of the comparison lemma (linear, nonlinear, sampled, noisy, varying bound)",
+     odilab::cli::run_verify},
+    {"sweep", "batch sweep of the single-constraint closed loop from an INI config (resumable)",
+     odilab::cli::run_sweep},
+    {"tune", "gain tuning and worst-case search with NLopt", odilab::cli::run_tune},
     {"notebook", "write (and optionally execute) a Jupyter notebook for a results folder",
      odilab::cli::run_notebook},
     {"plot", "draw a results folder's main figures as PNG and SVG with gnuplot",
@@ -77,9 +83,9 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  fmt::print(
-      stderr,
-      "odilab: unknown command '{}': allowed gains, viable-map, portrait, notebook, plot, qp (odilab --help)\n",
-      name);
+  fmt::print(stderr,
+             "odilab: unknown command '{}': allowed gains, viable-map, portrait, verify, sweep, "
+             "tune, notebook, plot, qp (odilab --help)\n",
+             name);
   return 2;
 }

@@ -1,0 +1,233 @@
+/// `odilab verify`: numerical checks of the comparison lemma (linear and nonlinear gains in
+/// continuous time, the sampled closed loop, with sensor noise, with time-varying bounds).
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "odilab/core/cancellation.hpp"
+#include "odilab/core/csv_writer.hpp"
+#include "odilab/core/error.hpp"
+#include "odilab/core/grid.hpp"
+#include "odilab/core/json_writer.hpp"
+#include "odilab/core/progress.hpp"
+#include "odilab/studies/verify.hpp"
+#include "options.hpp"
+
+namespace odilab::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Cases, violations, worst margin and worst min h of the rows whose `key` equals each value.
+nlohmann::json breakdown(const std::vector<studies::VerifyCase>& rows,
+                         const std::vector<double>& values, double studies::VerifyCase::*key,
+                         const char* name) {
+  nlohmann::json out = nlohmann::json::array();
+  for (double v : values) {
+    long cases = 0;
+    long violations = 0;
+    double worst_margin = std::numeric_limits<double>::infinity();
+    double worst_min_h = std::numeric_limits<double>::infinity();
+    for (const studies::VerifyCase& row : rows) {
+      if (row.*key == v) {
+        ++cases;
+        violations += row.violation ? 1 : 0;
+        worst_margin = std::min(worst_margin, row.margin_m);
+        worst_min_h = std::min(worst_min_h, row.min_h_m);
+      }
+    }
+    if (cases > 0) {
+      out.push_back({{name, v},
+                     {"cases", cases},
+                     {"violations", violations},
+                     {"worst_margin_m", core::json_number(worst_margin)},
+                     {"worst_min_h_m", core::json_number(worst_min_h)}});
+    }
+  }
+  return out;
+}
+
+std::vector<studies::VerifyCheck> checks_of(const std::string& text) {
+  if (text == "all") {
+    return studies::all_verify_checks();
+  }
+  return {studies::parse_verify_check(text, "--check")};
+}
+
+}  // namespace
+
+int run_verify(const Args& args) {
+  po::options_description options("odilab verify");
+  options.add_options()  //
+      ("xi", po::value<std::vector<std::string>>()->multitoken(),
+       "damping ratios: one or more values or ranges (--xi 1 1.2, --xi 1,2, --xi 1:2:5; "
+       "default 0.7,1,1.2,2: xi < 1 shows the lemma failing)")  //
+      ("check", po::value<std::string>()->default_value("all"),
+       "linear, nonlinear, sampled, noisy, varying-bound or all")  //
+      ("cases", po::value<std::string>(),
+       "random cases per xi (linear, nonlinear) and seeds per setting (noisy); default 50")  //
+      ("seed", po::value<std::string>(), "master seed (default 1)")                          //
+      ("tolerance", po::value<std::string>(),
+       "violation threshold on min(h - y) [m] (default 1e-9)")  //
+      ("dt", po::value<std::string>(),
+       "control periods of the sampled and varying-bound checks [s] "
+       "(default 0.001,0.002,0.005,0.01,0.02)")  //
+      ("noise-sigma", po::value<std::string>(),
+       "sensor noise levels of the noisy check [m] (default 1e-4,5e-4)")  //
+      ("require-hold",
+       "exit with status 1 if a check that theory says must hold (linear and nonlinear gains "
+       "in continuous time with xi >= 1) finds a violation")                                  //
+      ("progress", po::value<std::string>()->default_value("auto"), "auto, always or never")  //
+      ("out", po::value<std::string>()->default_value("results/verify"),
+       "output folder (verify.csv, summary.json, run.json)");
+  po::variables_map vm;
+  if (!parse_args(args, options, vm,
+                  "usage: odilab verify [--xi X ...] [--check linear|nonlinear|sampled|noisy|"
+                  "varying-bound|all] [--cases N] [--seed S] [--require-hold] [--out DIR]")) {
+    return 0;
+  }
+  studies::VerifySettings settings;
+  settings.xi = core::parse_range("--xi", "0.7,1,1.2,2");
+  if (vm.count("xi") != 0U) {
+    settings.xi.clear();
+    for (const std::string& token : vm["xi"].as<std::vector<std::string>>()) {
+      const std::vector<double> values = core::parse_range("--xi", token);
+      settings.xi.insert(settings.xi.end(), values.begin(), values.end());
+    }
+  }
+  for (double xi : settings.xi) {
+    core::require_in_range("--xi", xi, 1e-3, 1e3, "damping ratios in [0.001, 1000]");
+  }
+  settings.cases = static_cast<int>(integer_or(vm, "cases", 50, 1, 1'000'000));
+  settings.seed =
+      static_cast<std::uint64_t>(integer_or(vm, "seed", 1, 0, std::numeric_limits<long>::max()));
+  settings.tolerance_m = number_or(vm, "tolerance", 1e-9);
+  core::require_in_range("--tolerance", settings.tolerance_m, 0.0,
+                         std::numeric_limits<double>::infinity(), "--tolerance >= 0 [m]");
+  settings.dt = range_or(vm, "dt", "0.001,0.002,0.005,0.01,0.02");
+  for (double dt : settings.dt) {
+    core::require_in_range("--dt", dt, 1e-5, 0.1);
+  }
+  settings.noise_sigma = range_or(vm, "noise-sigma", "1e-4,5e-4");
+  for (double sigma : settings.noise_sigma) {
+    core::require_in_range("--noise-sigma", sigma, 0.0, 1.0, "--noise-sigma in [0, 1] m");
+  }
+  studies::require_valid(settings);
+  const std::vector<studies::VerifyCheck> checks = checks_of(vm["check"].as<std::string>());
+  const bool require_hold = vm.count("require-hold") != 0U;
+  const core::ProgressMode progress_mode =
+      core::parse_progress_mode(vm["progress"].as<std::string>(), "--progress");
+  const fs::path out_dir = vm["out"].as<std::string>();
+
+  // Everything is validated: from here on files may be created.
+  core::ensure_directory(out_dir, "--out");
+  core::CsvWriter csv(out_dir / "verify.csv", studies::verify_columns(), "--out");
+  core::install_interrupt_handler();
+  long total = 0;
+  for (studies::VerifyCheck c : checks) {
+    total += studies::verify_case_count(c, settings);
+  }
+  core::ProgressBar progress("verify", static_cast<std::size_t>(total), progress_mode);
+  const auto start = std::chrono::steady_clock::now();
+
+  nlohmann::json summary_checks = nlohmann::json::array();
+  long must_hold_violations = 0;
+  bool interrupted = false;
+  std::string lines;
+  for (studies::VerifyCheck check : checks) {
+    const studies::VerifyResult r =
+        studies::run_verify_check(check, settings, &progress, &core::interrupt_token());
+    lines.clear();
+    for (const studies::VerifyCase& row : r.rows) {
+      studies::append_verify_line(lines, row);
+    }
+    csv.write_lines(lines);
+    must_hold_violations += r.must_hold_violations;
+    nlohmann::json entry = {{"check", studies::to_string(check)},
+                            {"cases", r.cases},
+                            {"violations", r.violations},
+                            {"must_hold_violations", r.must_hold_violations},
+                            {"worst_margin_m", core::json_number(r.worst_margin_m)},
+                            {"worst_min_h_m", core::json_number(r.worst_min_h_m)},
+                            {"mean_margin_m", core::json_number(r.mean_margin_m)},
+                            {"mean_min_h_m", core::json_number(r.mean_min_h_m)},
+                            {"completed", r.completed}};
+    entry["by_xi"] = breakdown(r.rows, settings.xi, &studies::VerifyCase::xi, "xi");
+    if (check == studies::VerifyCheck::Sampled || check == studies::VerifyCheck::VaryingBound) {
+      entry["by_dt"] = breakdown(r.rows, settings.dt, &studies::VerifyCase::dt_s, "dt_s");
+    } else if (check == studies::VerifyCheck::Noisy) {
+      entry["by_noise_sigma"] = breakdown(r.rows, settings.noise_sigma,
+                                          &studies::VerifyCase::noise_sigma_m, "noise_sigma_m");
+    }
+    summary_checks.push_back(std::move(entry));
+    if (!r.completed) {
+      interrupted = true;
+      break;
+    }
+  }
+  progress.finish();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const bool failed = require_hold && must_hold_violations > 0;
+  const nlohmann::json summary = {{"command", "verify"},
+                                  {"checks", summary_checks},
+                                  {"tolerance_m", settings.tolerance_m},
+                                  {"seed", settings.seed},
+                                  {"cases_per_setting", settings.cases},
+                                  {"xi", settings.xi},
+                                  {"dt_s", settings.dt},
+                                  {"noise_sigma_m", settings.noise_sigma},
+                                  {"must_hold_violations", must_hold_violations},
+                                  {"require_hold", require_hold},
+                                  {"passed", must_hold_violations == 0},
+                                  {"interrupted", interrupted},
+                                  {"wall_time_s", wall}};
+  const nlohmann::json run = {{"command", "verify"},
+                              {"arguments", args},
+                              {"interrupted", interrupted},
+                              {"wall_time_s", wall},
+                              {"csv", interrupted ? "verify.partial.csv" : "verify.csv"},
+                              {"summary", "summary.json"}};
+  if (interrupted) {
+    csv.commit_as(out_dir / "verify.partial.csv");
+  } else {
+    csv.commit();
+  }
+  core::write_json_file(out_dir / "summary.json", summary);
+  core::write_json_file(out_dir / "run.json", run);
+  for (const auto& c : summary_checks) {
+    fmt::print(
+        "verify {:<13} cases {:>5}  violations {:>5}  must-hold violations {:>3}  worst "
+        "min(h - y) {} m  worst min h {} m\n",
+        c["check"].get<std::string>(), c["cases"].get<long>(), c["violations"].get<long>(),
+        c["must_hold_violations"].get<long>(), c["worst_margin_m"].dump(),
+        c["worst_min_h_m"].dump());
+    for (const auto& b : c["by_xi"]) {
+      fmt::print(
+          "  xi {:<5} cases {:>5}  violations {:>5}  worst min(h - y) {} m  worst min h {} m\n",
+          b["xi"].dump(), b["cases"].get<long>(), b["violations"].get<long>(),
+          b["worst_margin_m"].dump(), b["worst_min_h_m"].dump());
+    }
+  }
+  fmt::print("verify: {} in {:.3g} s -> {}\n",
+             must_hold_violations == 0 ? "no violation where theory says the lemma holds"
+                                       : fmt::format("{} violation(s) where theory says the "
+                                                     "lemma holds",
+                                                     must_hold_violations),
+             wall, out_dir.string());
+  if (interrupted) {
+    return 130;
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace odilab::cli

@@ -1,0 +1,14 @@
+odilab_add_gtest(test_studies
+  SOURCES
+    test_bound_schedule.cpp
+    test_closed_loop.cpp
+    test_metrics.cpp
+    test_no_allocation.cpp
+    test_verify.cpp
+    test_verify_cli.cpp
+    test_sweep_cli.cpp
+    test_sweep_config.cpp
+    test_tune.cpp
+  LIBS odilab::studies nlohmann_json::nlohmann_json)
+# The CLI tests (verify, sweep, tune) run bin/odilab.
+add_dependencies(test_studies odilab)

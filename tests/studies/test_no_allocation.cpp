@@ -1,0 +1,82 @@
+/// The closed loop's tick loop does not allocate: a whole run (without trace) after a first
+/// warm-up run performs no heap allocation of its own, counted by replacing the global operator
+/// new; activations (eq. 27 gains computed from the state) included.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "odilab/analysis/adaptive_gains.hpp"
+#include "odilab/studies/closed_loop.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace odilab::studies {
+namespace {
+
+/// Allocations of one analysis::adaptive_gains() call, made at every activation.
+long allocations_per_activation() {
+  const long before = g_allocations.load();
+  const analysis::AdaptiveGains g = analysis::adaptive_gains(0.04, -0.3, 1.0);
+  EXPECT_GT(g.gains.kv, 0.0);
+  return g_allocations.load() - before;
+}
+
+/// Allocations of one whole run.
+long allocations_of_one_run(ClosedLoop& loop) {
+  const long before = g_allocations.load();
+  const ClosedLoopMetrics m = loop.run();
+  EXPECT_TRUE(m.completed);
+  return g_allocations.load() - before;
+}
+
+TEST(NoAllocation, AdaptiveGainsAtActivationAllocateNothing) {
+  EXPECT_EQ(allocations_per_activation(), 0);
+}
+
+TEST(NoAllocation, ExactSteppingRunAllocatesNothing) {
+  for (const char* formulation :
+       {"adaptive", "velocity-odi", "damper", "damper-auto", "viability", "cbf"}) {
+    ClosedLoopConfig c;
+    c.set("formulation", formulation);
+    c.noise_sigma = 1e-4;
+    c.delay = 3;
+    c.phi_p = 12.5;
+    c.phi_v = 12.5;
+    ClosedLoop loop(c);
+    allocations_of_one_run(loop);
+    EXPECT_EQ(allocations_of_one_run(loop), 0) << formulation;
+  }
+}
+
+TEST(NoAllocation, SundialsSteppingRunAllocatesNothingAfterWarmUp) {
+  for (const char* method : {"cvode-adams", "cvode-bdf", "arkode-erk"}) {
+    ClosedLoopConfig c;
+    c.set("stepping", method);
+    c.t_end = 0.5;
+    ClosedLoop loop(c);
+    allocations_of_one_run(loop);
+    EXPECT_EQ(allocations_of_one_run(loop), 0) << method;
+  }
+}
+
+}  // namespace
+}  // namespace odilab::studies
