@@ -39,16 +39,23 @@ RowBound ViabilityFormulation::update(const ConstraintState& state) {
   }
   const double a = deceleration_;
   const double dt = parameters_.dt;
-  const double h = std::max(state.h, 0.0);
-  // Next-tick viability (Del Prete 2018): w = hd + dt hdd >= -sqrt(2 a (h + dt (hd + w) / 2)),
-  // i.e. w^2 - a dt w - (2 a h + a dt hd) <= 0 for w < 0; continuous limit hd >= -sqrt(2 a h).
-  const double discriminant = a * a * dt * dt + 8.0 * a * h + 4.0 * a * dt * hd;
-  braking_ = discriminant < 0.0;
+  const double h = state.h;
+  // Next-tick viability (Del Prete 2018), with w = hd + dt hdd the next rate and
+  // h+ = h + dt (hd + w) / 2 the next margin: w >= -sqrt(2 a h+) and h+ >= 0. The second is
+  // w >= w0 = -(2 h / dt + hd). For w < 0 the first is w^2 - a dt w - (2 a h + a dt hd) <= 0,
+  // roots (a dt -/+ sqrt(D)) / 2 with D = a^2 dt^2 - 4 a dt w0; for w >= 0 it holds whenever
+  // h+ >= 0. Hence (continuous limit hd >= -sqrt(2 a h)):
+  //   w0 <= 0: w >= w_min = (a dt - sqrt(D)) / 2   (w_min <= 0, and D >= a^2 dt^2 > 0);
+  //   w0 > 0:  w >= w0, i.e. hdd >= -2 (h + dt hd) / dt^2: no w < 0 is viable any more, the
+  //            row switches to the position bound h+ >= 0 (eq. 21's switching).
+  const double w0 = -(2.0 * h / dt + hd);
+  braking_ = w0 > 0.0;
   row.active = true;
   row.kv = 1.0 / dt;
   if (braking_) {
-    row.hdd_min = a;  // switching (eq. 21): not viable any more, brake fully
+    row.hdd_min = (w0 - hd) / dt;
   } else {
+    const double discriminant = a * a * dt * dt - 4.0 * a * dt * w0;
     const double w_min = 0.5 * (a * dt - std::sqrt(discriminant));
     row.hdd_min = (w_min - hd) / dt;
   }

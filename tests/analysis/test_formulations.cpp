@@ -164,9 +164,40 @@ TEST(ViabilityFormulation, ContinuousLimitAndBrakingSwitch) {
   EXPECT_NEAR(-0.3 + 1e-7 * row.hdd_min, -std::sqrt(0.4), 1e-6);
 
   ViabilityFormulation f({0.01, 2.0});
-  const RowBound brake = f.update({0.001, -2.0, 0.0, 0.0});  // cannot stop any more
+  // w0 = -(2 h / dt + hd) = 1.8 > 0: no braking rate is viable one tick ahead; the row is the
+  // position bound h+ = h + dt hd + dt^2 hdd / 2 >= 0, hdd >= 380.
+  const RowBound brake = f.update({0.001, -2.0, 0.0, 0.0});
   EXPECT_TRUE(f.braking());
-  EXPECT_DOUBLE_EQ(brake.hdd_min, 2.0);
+  EXPECT_NEAR(brake.hdd_min, 380.0, 1e-9);
+  EXPECT_NEAR(0.001 - 2.0 * 0.01 + 0.5 * 1e-4 * brake.hdd_min, 0.0, 1e-15);
+}
+
+// Independent truth: the smallest hdd on a fine scan such that the next state satisfies
+// h+ >= 0 and hd+ >= -sqrt(2 a h+). The row must match it on both sides of the switch, and
+// a worse state (closer, faster) must never demand less.
+TEST(ViabilityFormulation, RowIsTheSmallestViableAccelerationByScan) {
+  const double a = 2.0;
+  const double dt = 0.01;
+  ViabilityFormulation f({dt, a});
+  auto viable_next = [&](double h, double hd, double hdd) {
+    const double h_next = h + dt * hd + 0.5 * dt * dt * hdd;
+    const double hd_next = hd + dt * hdd;
+    return h_next >= 0.0 && hd_next >= -std::sqrt(2.0 * a * std::max(h_next, 0.0));
+  };
+  const double h = 0.001;
+  double previous = -INFINITY;
+  for (int k = 0; k <= 400; ++k) {
+    const double hd = -0.01 * k;  // 0 .. -4 m/s, through the switch at hd = -0.2
+    const RowBound row = f.update({h, hd, 0.0, 0.0});
+    EXPECT_TRUE(viable_next(h, hd, row.hdd_min + 1e-9)) << hd;
+    EXPECT_FALSE(viable_next(h, hd, row.hdd_min - 1e-3)) << hd;
+    EXPECT_GE(row.hdd_min, previous - 1e-9) << hd;
+    previous = row.hdd_min;
+  }
+  // Violated margin (e.g. after a bound jump): recovery to h+ >= 0 in one tick.
+  const RowBound recover = f.update({-0.002, 0.0, 0.0, 0.0});
+  EXPECT_TRUE(f.braking());
+  EXPECT_NEAR(recover.hdd_min, 2.0 * 0.002 / (dt * dt), 1e-9);
 }
 
 TEST(ViabilityFormulation, EstimatedDecelerationAtActivation) {

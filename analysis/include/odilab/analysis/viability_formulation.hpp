@@ -24,11 +24,12 @@ struct ViabilityParameters {
 
 /// Viability: the margin is viable when braking at constant deceleration a stops before h = 0,
 /// hd >= -sqrt(2 a h) (the continuous condition behind eq. 21). Imposed on the state one tick
-/// ahead (Del Prete 2018): with w = hd + dt hdd and h+ = h + dt (hd + w) / 2 the row is
-/// w >= -sqrt(2 a h+), whose solution is
-///   hdd >= (w_min - hd) / dt,  w_min = (a dt - sqrt(a^2 dt^2 + 8 a h + 4 a dt hd)) / 2
-/// (h replaced by max(h, 0)). Switching: when the discriminant is negative (no acceleration
-/// can keep the state viable, e.g. after a bound jump) the row becomes full braking hdd >= a.
+/// ahead (Del Prete 2018): with w = hd + dt hdd and h+ = h + dt (hd + w) / 2 the rows are
+/// w >= -sqrt(2 a h+) and h+ >= 0, whose exact solution is, with w0 = -(2 h / dt + hd):
+///   w0 <= 0:  hdd >= (w_min - hd) / dt,  w_min = (a dt - sqrt(a^2 dt^2 - 4 a dt w0)) / 2;
+///   w0 > 0:   hdd >= -2 (h + dt hd) / dt^2  (switching: no braking rate is viable any more,
+///             e.g. after a bound jump or for h < 0, so the row is the position bound h+ >= 0).
+/// The row never is infeasible by itself; an acceleration limit may make the QP infeasible.
 /// Reported gains: Kv = 1/dt and the equivalent Kp = -(hdd_min + Kv hd)/h (0 when h = 0).
 class ViabilityFormulation {
  public:
@@ -41,7 +42,8 @@ class ViabilityFormulation {
   void reset();
 
   bool active() const { return active_; }
-  /// True when the last active row was the full-braking switch (state not viable).
+  /// True when the last active row was the position bound h+ >= 0 (w0 > 0: the braking
+  /// condition can no longer hold one tick ahead).
   bool braking() const { return braking_; }
   /// Deceleration a [m/s^2] in use (a_max, or the estimate frozen at the last activation;
   /// 0 before the first activation when estimated).
