@@ -186,20 +186,24 @@ int run_portrait(const Args& args) {
   portrait.commit();
   index.commit();
   eigen.commit();
-  nlohmann::json run = {{"command", "portrait"},
-                        {"arguments", args},
-                        {"gains", to_string(source)},
-                        {"kp", gains.kp},
-                        {"kv", gains.kv},
-                        {"xi", analysis::damping_ratio(gains)},
-                        {"gains_rule", rule},
-                        {"phi_p", phi_p},
-                        {"phi_v", phi_v},
-                        {"h_d_m", h_d},
-                        {"trajectories", states.size()},
-                        {"t_end_s", t_end},
-                        {"dt_s", dt},
-                        {"method", linear ? "closed_form" : "numerical"}};
+  nlohmann::json run = {
+      {"command", "portrait"},
+      {"arguments", args},
+      {"gains", to_string(source)},
+      {"kp", gains.kp},
+      {"kv", gains.kv},
+      {"xi", analysis::damping_ratio(gains)},
+      {"gains_rule", rule},
+      {"phi_p", phi_p},
+      {"phi_v", phi_v},
+      {"h_d_m", h_d},
+      {"trajectories", states.size()},
+      {"t_end_s", t_end},
+      {"dt_s", dt},
+      {"method", linear ? "closed_form" : "numerical"},
+      {"eigenvectors", linear ? "of Kp, Kv: the fast one bounds the viable region"
+                              : "of the base gains Kp, Kv (the ODE for h >= h_d); with "
+                                "nonlinear gains they do not bound the viable region"}};
   core::write_json_file(out_dir / "run.json", run);
   fmt::print("portrait: {} trajectories (Kp = {:.6g} 1/s^2, Kv = {:.6g} 1/s) -> {}\n",
              states.size(), gains.kp, gains.kv, (out_dir / "portrait.csv").string());

@@ -191,7 +191,14 @@ int run_tune(const Args& args) {
                                            : studies::find_worst_case(worst_problem, tune);
 
   core::ensure_directory(out_dir, "--out");
-  const fs::path history = out_dir / "tune_history.csv";
+  // An interrupted search keeps its evaluations under names that do not look finished.
+  const std::string suffix = result.interrupted ? ".partial" : "";
+  const fs::path history = out_dir / ("tune_history" + suffix + ".csv");
+  const fs::path summary_path = out_dir / ("tune" + suffix + ".json");
+  std::error_code ignored;
+  fs::remove(out_dir / (result.interrupted ? "tune_history.csv" : "tune_history.partial.csv"),
+             ignored);
+  fs::remove(out_dir / (result.interrupted ? "tune.json" : "tune.partial.json"), ignored);
   studies::write_tune_history(history, variables, result, objective_name, "--out");
   nlohmann::json summary = {{"command", "tune"},
                             {"mode", mode},
@@ -222,7 +229,7 @@ int run_tune(const Args& args) {
   } else {
     summary["best"] = nullptr;
   }
-  core::write_json_file(out_dir / "tune.json", summary, "--out");
+  core::write_json_file(summary_path, summary, "--out");
 
   fmt::print("tune ({}, {}): {} evaluations, {}\n", mode, studies::to_string(tune.algorithm),
              result.history.size(), result.status);

@@ -84,8 +84,8 @@ int run_verify(const Args& args) {
       ("noise-sigma", po::value<std::string>(),
        "sensor noise levels of the noisy check [m] (default 1e-4,5e-4)")  //
       ("require-hold",
-       "exit with status 1 if a check that theory says must hold (linear and nonlinear gains "
-       "in continuous time with xi >= 1) finds a violation")                                  //
+       "exit with status 1 if a check that theory says must hold (linear gains in continuous "
+       "time with xi >= 1) finds a violation")                                                //
       ("progress", po::value<std::string>()->default_value("auto"), "auto, always or never")  //
       ("out", po::value<std::string>()->default_value("results/verify"),
        "output folder (verify.csv, summary.json, run.json)");
@@ -188,7 +188,7 @@ int run_verify(const Args& args) {
                                   {"noise_sigma_m", settings.noise_sigma},
                                   {"must_hold_violations", must_hold_violations},
                                   {"require_hold", require_hold},
-                                  {"passed", must_hold_violations == 0},
+                                  {"passed", !interrupted && must_hold_violations == 0},
                                   {"interrupted", interrupted},
                                   {"wall_time_s", wall}};
   const nlohmann::json run = {{"command", "verify"},
@@ -197,6 +197,10 @@ int run_verify(const Args& args) {
                               {"wall_time_s", wall},
                               {"csv", interrupted ? "verify.partial.csv" : "verify.csv"},
                               {"summary", "summary.json"}};
+  // Remove the other outcome's CSV of an earlier run in the same folder, so the folder never
+  // shows a finished verify.csv next to this run's summary.
+  std::error_code ignored;
+  std::filesystem::remove(out_dir / (interrupted ? "verify.csv" : "verify.partial.csv"), ignored);
   if (interrupted) {
     csv.commit_as(out_dir / "verify.partial.csv");
   } else {

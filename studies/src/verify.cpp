@@ -251,7 +251,10 @@ void run_continuous(VerifyCheck check, const VerifySettings& settings, VerifyRes
       row.margin_m = c.margin;
       row.t_worst_s = c.t_worst;
       row.violation = c.margin < -settings.tolerance_m;
-      row.must_hold = xi >= 1.0;  // linear: proved; nonlinear: expected (see the header)
+      // The lemma is a theorem for linear gains with xi >= 1 only (nonnegative impulse
+      // response); with nonlinear gains the error equation is time-varying and no such
+      // result is known: that case is measured, not gated.
+      row.must_hold = !nonlinear && xi >= 1.0;
       result.rows.push_back(std::move(row));
       if (progress != nullptr) {
         progress->advance();

@@ -10,14 +10,15 @@
 /// * Linear (continuous time): gains from eq. 27 at a random activation state
 ///   (h0 in [0.005, 0.08] m, rate hd0/h0 log-uniform in [-60, -4] 1/s), a random nonnegative
 ///   slack g(t) (one pulse, a sum of pulses, or a smooth random nonnegative function, in
-///   turn), h and y integrated together (core::Integrator, CVODE BDF, rtol 1e-11, atol 1e-14,
+///   turn), h and y integrated together (core::Integrator, CVODE Adams, rtol 1e-11, atol 1e-14,
 ///   restarted at every discontinuity of g) over 3 s. Theory: must hold for xi >= 1.
 /// * Nonlinear: the same with the gains of eqs. 28-29 on both sides,
 ///   h'' + Kv_eq(h) h' + Kp_eq(h) h = g and y'' + Kv_eq(y) y' + Kp_eq(y) y = 0 (phi_p = phi_v
 ///   drawn from {0.5/h_d, 1/h_d, 2/h_d}, h_d = h0, so xi_eq(h) = xi sqrt(1 + phi (h_d - h))
-///   >= xi on h <= h_d). must_hold for xi >= 1 as the issue expects: the lemma is proved for
-///   linear gains only, so for nonlinear gains this is a tested expectation (no violation found
-///   in the default run), not a theorem; --require-hold gates on it.
+///   >= xi on h <= h_d). The lemma is proved for linear gains only: for nonlinear gains the
+///   error e = h - y obeys a time-varying equation whose Cauchy function need not stay
+///   nonnegative, so this check is a measurement (must_hold false; no violation found for
+///   xi >= 1 in the tests), and --require-hold does not gate on it.
 /// * Sampled: the closed loop (closed_loop.hpp) without noise, exact velocity, over a grid of
 ///   dt, xi, phi and activation states; y is the (linear or nonlinear) saturated solution from
 ///   the state at activation with the gains frozen there; margin over the first active interval.
@@ -25,8 +26,7 @@
 ///   over seeds.
 /// * Varying bound: the sampled loop under piecewise-linear and sine bounds.
 /// A case is a violation when its margin < -tolerance_m. must_hold (theory says the lemma holds)
-/// is set for the linear and nonlinear checks with xi >= 1 only; the closed-loop checks are
-/// measurements (must_hold false).
+/// is set for the linear check with xi >= 1 only; every other check is a measurement.
 
 #include "odilab/core/cancellation.hpp"
 #include "odilab/core/progress.hpp"
