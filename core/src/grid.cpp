@@ -15,15 +15,6 @@ namespace {
 constexpr std::string_view kRangeSyntax =
     "a number, a list a,b,c, a range a:b:n (n >= 1 points) or a:b:nlog (a, b > 0)";
 
-std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t\r\n");
-  if (first == std::string_view::npos) {
-    return {};
-  }
-  const auto last = s.find_last_not_of(" \t\r\n");
-  return s.substr(first, last - first + 1);
-}
-
 [[noreturn]] void fail(const std::string& parameter, std::string_view text,
                        std::string_view allowed = kRangeSyntax) {
   throw InvalidInput(parameter, fmt::format("'{}'", text), std::string(allowed));
@@ -45,6 +36,15 @@ std::size_t parse_count(const std::string& parameter, std::string_view whole,
 }
 
 }  // namespace
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) {
+    return {};
+  }
+  const auto last = s.find_last_not_of(" \t\r\n");
+  return s.substr(first, last - first + 1);
+}
 
 double parse_number(const std::string& parameter, std::string_view text) {
   std::string_view token = trim(text);

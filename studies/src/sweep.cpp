@@ -14,6 +14,7 @@
 
 #include "odilab/core/csv_writer.hpp"
 #include "odilab/core/error.hpp"
+#include "odilab/core/grid.hpp"
 #include "odilab/core/json_writer.hpp"
 #include "odilab/core/parallel.hpp"
 
@@ -38,14 +39,7 @@ bool contains(const std::string_view (&list)[N], std::string_view key) {
   return std::find(std::begin(list), std::end(list), key) != std::end(list);
 }
 
-std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t\r\n");
-  if (first == std::string_view::npos) {
-    return {};
-  }
-  const auto last = s.find_last_not_of(" \t\r\n");
-  return s.substr(first, last - first + 1);
-}
+using core::trim;
 
 std::string located(const IniDocument& doc, const IniSetting& s) {
   return fmt::format("[{}] {} ({})", s.section, s.key, doc.where(s));

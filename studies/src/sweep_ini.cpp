@@ -11,21 +11,14 @@
 #include <system_error>
 
 #include "odilab/core/error.hpp"
+#include "odilab/core/grid.hpp"
 
 namespace odilab::studies {
 namespace {
 
 namespace fs = std::filesystem;
 namespace po = boost::program_options;
-
-std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t\r\n");
-  if (first == std::string_view::npos) {
-    return {};
-  }
-  const auto last = s.find_last_not_of(" \t\r\n");
-  return s.substr(first, last - first + 1);
-}
+using core::trim;
 
 std::string normalize_key(std::string_view key) {
   std::string out(key);

@@ -25,6 +25,9 @@ inline constexpr std::size_t kMaxRangePoints = 100'000'000;
 /// n > kMaxRangePoints, or a log range with a non-positive end.
 std::vector<double> parse_range(const std::string& parameter, std::string_view text);
 
+/// `text` without leading and trailing spaces, tabs, carriage returns and newlines.
+std::string_view trim(std::string_view text);
+
 /// Parses one finite number (the whole of `text`); throws InvalidInput naming `parameter`.
 double parse_number(const std::string& parameter, std::string_view text);
 
