@@ -1,6 +1,7 @@
 // Dense QP solver on whole-body-control-like problems: cold, warm (previous tick's active
-// set, same H) and warm with H changing every tick, against Ipopt and NLopt SLSQP on the
-// same problems. Counters: median_us and p99_us per solve; the packaged optimisers also
+// set, same H and C, so the factorisations are kept) and warm with H changing every tick
+// (refactorised, warm set entered afresh), against Ipopt and NLopt SLSQP on the same
+// problems. Counters: median_us and p99_us per solve; the packaged optimisers also
 // report ratio = their median / our warm median.
 
 #include <benchmark/benchmark.h>

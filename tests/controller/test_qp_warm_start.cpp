@@ -87,5 +87,99 @@ TEST(QpWarmStart, FactorisationIsRecomputedWhenHChanges) {
   EXPECT_GT((r.x - x_before).norm(), 1e-6);
 }
 
+TEST(QpWarmStart, ActiveSetFactorisationIsKeptOnlyForUnchangedNormalsAndHessian) {
+  testing::ConstructionOptions o;
+  o.n = 25;
+  o.n_eq = 3;
+  o.n_rows = 40;
+  o.active_fraction = 0.6;
+  Problem p = testing::construct_qp(o, 11).problem;
+  Solver solver;
+  Solver fresh;
+  const auto expect_cold_solution = [&](const Result& r) {
+    ASSERT_EQ(r.status, Status::Optimal) << r.message();
+    const Result& rc = fresh.solve(p);
+    ASSERT_EQ(rc.status, Status::Optimal) << rc.message();
+    EXPECT_LE((r.x - rc.x).lpNorm<Eigen::Infinity>(),
+              1e-8 * std::max(1.0, rc.x.lpNorm<Eigen::Infinity>()));
+  };
+  EXPECT_FALSE(solver.solve(p).active_set_reused);
+  p.g(0) += 0.01;
+  p.l.array() -= 0.001;
+  const Result& same_normals = solver.solve(p, solver.result().active);
+  EXPECT_TRUE(same_normals.active_set_reused);
+  expect_cold_solution(same_normals);
+  p.C(1, 2) += 1e-3;
+  const Result& changed_c = solver.solve(p, solver.result().active);
+  EXPECT_FALSE(changed_c.active_set_reused);
+  expect_cold_solution(changed_c);
+  p.A_eq(0, 0) += 1e-3;
+  const Result& changed_a = solver.solve(p, solver.result().active);
+  EXPECT_FALSE(changed_a.active_set_reused);
+  expect_cold_solution(changed_a);
+  p.H *= 1.5;
+  const Result& changed_h = solver.solve(p, solver.result().active);
+  EXPECT_FALSE(changed_h.active_set_reused);
+  expect_cold_solution(changed_h);
+  ActiveSet other = solver.result().active;
+  ASSERT_GT(other.size(), 0);
+  other.rows.assign(o.n_rows, Side::Inactive);
+  other.bounds.assign(o.n, Side::Inactive);
+  const Result& other_start = solver.solve(p, other);
+  EXPECT_FALSE(other_start.active_set_reused);
+  expect_cold_solution(other_start);
+  EXPECT_FALSE(solver.solve(p).active_set_reused);  // cold
+}
+
+TEST(QpWarmStart, KeptFactorisationStaysAccurateOverLongSequences) {
+  testing::ConstructionOptions o;
+  o.n = 40;
+  o.n_eq = 8;
+  o.n_rows = 60;
+  o.active_fraction = 0.6;
+  Problem p = testing::construct_qp(o, 21).problem;
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> normal;
+  Solver warm;
+  Solver cold;
+  int reused = 0;
+  for (int k = 0; k < 3000; ++k) {
+    for (int i = 0; i < o.n; ++i) {
+      p.g(i) += 0.01 * normal(rng);
+    }
+    for (int i = 0; i < o.n_rows; ++i) {
+      const double shift = 0.003 * normal(rng);
+      p.l(i) += shift;
+      p.u(i) += shift;
+    }
+    const Result& rw = warm.solve(p, warm.result().active);
+    ASSERT_EQ(rw.status, Status::Optimal) << "step " << k << ": " << rw.message();
+    EXPECT_LE(rw.kkt.max(), 1e-8);
+    reused += rw.active_set_reused ? 1 : 0;
+    if (k % 100 == 99) {
+      const Result& rc = cold.solve(p);
+      ASSERT_EQ(rc.status, Status::Optimal) << rc.message();
+      EXPECT_LE((rw.x - rc.x).lpNorm<Eigen::Infinity>(),
+                1e-8 * std::max(1.0, rc.x.lpNorm<Eigen::Infinity>()))
+          << "step " << k;
+    }
+  }
+  EXPECT_EQ(reused, 2999);
+}
+
+TEST(QpWarmStart, FailedCheckWithAKeptFactorisationIsRetriedAfresh) {
+  testing::ConstructionOptions o;
+  o.n = 15;
+  const Problem p = testing::construct_qp(o, 4).problem;
+  Solver solver;
+  ASSERT_EQ(solver.solve(p).status, Status::Optimal);
+  Settings impossible;
+  impossible.kkt_tolerance = -1.0;  // every final check fails
+  solver.set_settings(impossible);
+  const Result& r = solver.solve(p, solver.result().active);
+  EXPECT_EQ(r.status, Status::NumericalFailure);
+  EXPECT_FALSE(r.active_set_reused);  // the retry entered the warm start afresh
+}
+
 }  // namespace
 }  // namespace odilab::controller::qp

@@ -24,7 +24,9 @@ bool check_size(const char* name, Eigen::Index got, Eigen::Index expected, const
 
 // Finds the first NaN (and, when finite_only, infinite) entry of m.
 bool check_entries(const char* name, const Eigen::MatrixXd& m, bool finite_only, Message& message) {
-  if (finite_only ? m.allFinite() : !m.hasNaN()) {
+  // x * 0 is 0 for a finite x and NaN for an infinite or NaN one, so one vectorised sum
+  // screens the whole matrix.
+  if (finite_only ? (m.array() * 0.0).sum() == 0.0 : !m.hasNaN()) {
     return true;
   }
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
@@ -56,7 +58,17 @@ bool check_vector(const char* name, const Eigen::VectorXd& v, bool finite_only, 
 }
 
 bool check_symmetric(const Eigen::MatrixXd& H, Message& message) {
-  if (H == H.transpose()) {
+  const auto exactly_symmetric = [&H] {
+    for (Eigen::Index j = 0; j < H.cols(); ++j) {
+      for (Eigen::Index i = j + 1; i < H.rows(); ++i) {
+        if (H(i, j) != H(j, i)) {
+          return false;
+        }
+      }
+    }
+    return true;
+  };
+  if (exactly_symmetric()) {
     return true;
   }
   const double scale = std::max(1.0, H.cwiseAbs().maxCoeff());

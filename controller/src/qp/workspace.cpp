@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 #include "problem_check.hpp"
@@ -14,6 +15,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool exceeds(double violation, double side, double tolerance) {
   return violation > tolerance * std::max(1.0, std::abs(side));
+}
+
+// True when a and b (of one size) hold the same bits, so everything derived from a still
+// holds for b.
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  // (memcmp must not see the null data pointer of an empty matrix.)
+  return a.size() == 0 ||
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
 }
 
 Side side_of(Kind kind) {
@@ -29,6 +38,9 @@ void Workspace::resize(int n, int n_eq, int n_rows) {
   factorization_.resize(n);
   H_factored_.setZero(n, n);
   factor_valid_ = false;
+  active_valid_ = false;
+  C_.setZero(n_rows, n);
+  A_eq_.setZero(n_eq, n);
   Ct_.setZero(n, n_rows);
   At_.setZero(n, n_eq);
   row_scale_.setZero(n_rows);
@@ -63,6 +75,7 @@ const Result& Workspace::solve(const Problem& problem, const ActiveSet* warm_sta
   result_.iterations = 0;
   result_.proximal_iterations = 0;
   result_.factorization_reused = false;
+  result_.active_set_reused = false;
   result_.kkt = KktResiduals{};
   result_.set_message("");
   iterations_ = 0;
@@ -94,8 +107,22 @@ const Result& Workspace::solve(const Problem& problem, const ActiveSet* warm_sta
     return result_;
   }
   result_.regularization = rho_;
+  run(warm, true);
+  if (result_.active_set_reused && result_.status == Status::NumericalFailure) {
+    // The updates accumulated since the active set was last entered afresh may have
+    // drifted: enter the warm start afresh and solve again.
+    iterations_ = 0;
+    result_.proximal_iterations = 0;
+    result_.set_message("");
+    run(warm, false);
+  }
+  return result_;
+}
+
+void Workspace::run(bool warm, bool reuse_active) {
+  const Problem& problem = *problem_;
   g_ = problem.g;
-  Outcome outcome = start(warm) ? iterate() : Outcome::Infeasible;
+  Outcome outcome = start(warm, reuse_active) ? iterate() : Outcome::Infeasible;
   while (rho_ > 0.0 && outcome == Outcome::Converged) {
     write_result();
     if (kkt_satisfied()) {
@@ -114,7 +141,6 @@ const Result& Workspace::solve(const Problem& problem, const ActiveSet* warm_sta
     outcome = iterate();
   }
   finish(outcome);
-  return result_;
 }
 
 bool Workspace::prepare(const Problem& p) {
@@ -131,16 +157,23 @@ bool Workspace::prepare(const Problem& p) {
       return false;
     }
   }
-  if (n_rows_ > 0) {
+  // The normals (and the factorisation of the active ones) change only with C and A_eq.
+  if (n_rows_ > 0 && !same_bits(p.C, C_)) {
+    C_ = p.C;
     Ct_ = p.C.transpose();
+    for (int i = 0; i < n_rows_; ++i) {
+      const double norm = Ct_.col(i).norm();
+      row_scale_(i) = norm > 0.0 ? 1.0 / norm : 0.0;
+    }
+    active_valid_ = false;
   }
-  if (n_eq_ > 0) {
+  if (n_eq_ > 0 && !same_bits(p.A_eq, A_eq_)) {
+    A_eq_ = p.A_eq;
     At_ = p.A_eq.transpose();
+    active_valid_ = false;
   }
   for (int i = 0; i < n_rows_; ++i) {
-    const double norm = Ct_.col(i).norm();
-    row_scale_(i) = norm > 0.0 ? 1.0 / norm : 0.0;
-    if (norm == 0.0 && (exceeds(p.l(i), p.l(i), tol) || exceeds(-p.u(i), p.u(i), tol))) {
+    if (row_scale_(i) == 0.0 && (exceeds(p.l(i), p.l(i), tol) || exceeds(-p.u(i), p.u(i), tol))) {
       fail(Status::Infeasible, "row %d is zero but 0 is not in [l, u] = [%g, %g]", i, p.l(i),
            p.u(i));
       return false;
@@ -150,11 +183,12 @@ bool Workspace::prepare(const Problem& p) {
 }
 
 bool Workspace::factorize(const Eigen::MatrixXd& H) {
-  if (factor_valid_ && H == H_factored_) {
+  if (factor_valid_ && same_bits(H, H_factored_)) {
     result_.factorization_reused = true;
     return true;
   }
   H_factored_ = H;
+  active_valid_ = false;
   const double scale = n_ > 0 ? std::max(1.0, H.diagonal().maxCoeff()) : 1.0;
   rho_ = 0.0;
   factor_valid_ = factorization_.factor(H, 0.0, settings_.pivot_tolerance * scale);
@@ -169,7 +203,32 @@ bool Workspace::factorize(const Eigen::MatrixXd& H) {
   return factor_valid_;
 }
 
-bool Workspace::start(bool warm) {
+bool Workspace::start(bool warm, bool reuse_active) {
+  result_.active_set_reused = reuse_active && warm && active_valid_ && warm_start_is_active_set();
+  if (result_.active_set_reused) {
+    // Same H, A_eq and C, and the warm start is the active set in the factorisation:
+    // keep J and R; only the right-hand sides change.
+    for (int j = 0; j < factorization_.size(); ++j) {
+      b_(j) = rhs(active_[j]);
+    }
+  } else {
+    enter_afresh(warm);
+  }
+  equality_solution();
+  for (int i = 0; i < n_eq_; ++i) {
+    const double residual = normal_dot({Kind::Equality, i}, x_) - problem_->b_eq(i);
+    if (eq_dependent_[i] != 0 &&
+        exceeds(std::abs(residual), problem_->b_eq(i), settings_.primal_tolerance)) {
+      fail(Status::Infeasible, "equality %d is inconsistent with the others (residual %g)", i,
+           residual);
+      return false;
+    }
+  }
+  drop_negative_multipliers();
+  return true;
+}
+
+void Workspace::enter_afresh(bool warm) {
   factorization_.reset();
   std::fill(row_side_.begin(), row_side_.end(), Side::Inactive);
   std::fill(bound_side_.begin(), bound_side_.end(), Side::Inactive);
@@ -197,17 +256,25 @@ bool Workspace::start(bool warm) {
       }
     }
   }
-  equality_solution();
-  for (int i = 0; i < n_eq_; ++i) {
-    const double residual = normal_dot({Kind::Equality, i}, x_) - problem_->b_eq(i);
-    if (eq_dependent_[i] != 0 &&
-        exceeds(std::abs(residual), problem_->b_eq(i), settings_.primal_tolerance)) {
-      fail(Status::Infeasible, "equality %d is inconsistent with the others (residual %g)", i,
-           residual);
+  active_valid_ = true;
+}
+
+bool Workspace::warm_start_is_active_set() const {
+  const Problem& p = *problem_;
+  for (int i = 0; i < n_rows_; ++i) {
+    const Side side = row_side_[i];
+    if (warm_rows_[i] != side ||
+        (side != Side::Inactive && !std::isfinite(side == Side::Lower ? p.l(i) : p.u(i)))) {
       return false;
     }
   }
-  drop_negative_multipliers();
+  for (int i = 0; i < n_; ++i) {
+    const Side side = bound_side_[i];
+    if (warm_bounds_[i] != side ||
+        (side != Side::Inactive && !std::isfinite(side == Side::Lower ? p.lb(i) : p.ub(i)))) {
+      return false;
+    }
+  }
   return true;
 }
 

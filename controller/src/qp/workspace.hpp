@@ -38,7 +38,10 @@ class Workspace {
 
   bool prepare(const Problem& problem);
   bool factorize(const Eigen::MatrixXd& H);
-  bool start(bool warm);
+  void run(bool warm, bool reuse_active);
+  bool start(bool warm, bool reuse_active);
+  void enter_afresh(bool warm);
+  bool warm_start_is_active_set() const;
   bool add_to_factorization(ConstraintRef c);
   void drop_negative_multipliers();
   void equality_solution();
@@ -66,7 +69,12 @@ class Workspace {
   Eigen::MatrixXd H_factored_;  // H of the current factorisation
   bool factor_valid_ = false;
   double rho_ = 0.0;
+  // factorization_ holds the normals of active_ (the sides in row_side_ and bound_side_,
+  // and the independent equalities) for the current factor of H and for Ct_ and At_.
+  bool active_valid_ = false;
 
+  Eigen::MatrixXd C_;  // C and A_eq of Ct_, At_ and row_scale_
+  Eigen::MatrixXd A_eq_;
   Eigen::MatrixXd Ct_;         // C' (n x n_rows), columns contiguous
   Eigen::MatrixXd At_;         // A_eq' (n x n_eq)
   Eigen::VectorXd row_scale_;  // 1 / |C_i|, 0 for a zero row

@@ -44,7 +44,11 @@ struct Result {
   int proximal_iterations = 0;  ///< Proximal-point iterations (0 when H is definite).
   double regularization = 0.0;  ///< rho added to the diagonal of H (0 when definite).
   bool factorization_reused = false;  ///< The Cholesky factor of the previous solve was kept.
-  KktResiduals kkt;                   ///< Scaled KKT residuals of (x, multipliers).
+  /// The factorisation of the active set was kept from the previous solve (same H, A_eq and
+  /// C, warm start equal to the previous result's active set) instead of being entered
+  /// afresh.
+  bool active_set_reused = false;
+  KktResiduals kkt;  ///< Scaled KKT residuals of (x, multipliers).
 
   /// Why the status is not Optimal (empty when it is), e.g. `C has 3 rows, expected 4`.
   std::string_view message() const { return std::string_view(message_.data()); }

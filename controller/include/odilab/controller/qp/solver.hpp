@@ -28,8 +28,10 @@ class Workspace;
 /// Usage per control tick: `reserve(n, n_eq, n_rows)` once, then
 /// `const Result& r = solver.solve(problem, solver.result().active)`. After reserve()
 /// with the problem's dimensions, solve() does not allocate on the heap. When H equals
-/// (bit for bit) the H of the previous solve, its factorisation is reused. Not thread
-/// safe; use one Solver per thread.
+/// (bit for bit) the H of the previous solve, its factorisation is reused; when C and A_eq
+/// are unchanged too and the warm start is the previous result().active, the factorisation
+/// of the active set is kept as well (Result::active_set_reused). Not thread safe; use one
+/// Solver per thread.
 class Solver {
  public:
   explicit Solver(const Settings& settings = {});
