@@ -14,6 +14,8 @@ option(BUILD_SHARED_LIBS "Build the odilab libraries as shared libraries" ON)
 option(ODILAB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ODILAB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(ODILAB_WERROR "Treat warnings as errors" OFF)
+option(ODILAB_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ODILAB_FUZZ "Build the fuzz targets as libFuzzer programs (needs clang)" OFF)
 
 include(GNUInstallDirs)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -28,6 +30,8 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Simbody 3.7 REQUIRED CONFIG)
+find_package(urdfdom REQUIRED)
 
 include(cmake/OdilabHelpers.cmake)
 

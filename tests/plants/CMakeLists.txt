@@ -2,4 +2,6 @@ odilab_add_gtest(test_plants
   SOURCES
     test_double_integrator.cpp
     test_sensor.cpp
+    test_urdf_loader.cpp
+    test_kinematic_tree.cpp
   LIBS odilab::plants)
