@@ -4,4 +4,5 @@ odilab_add_gtest(test_plants
     test_sensor.cpp
     test_urdf_loader.cpp
     test_kinematic_tree.cpp
+    test_simbody_robot_model.cpp
   LIBS odilab::plants)
