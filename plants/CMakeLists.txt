@@ -1,6 +1,6 @@
 # odilab::plants: continuous-time plants stepped under a zero-order hold: the constraint-space
 # double integrator, robots from URDF as Simbody multibody systems (the only module that
-# includes Simbody headers) and the sensor models.
+# includes Simbody headers), servos, contacts and sensors.
 
 # Translation units that include Simbody headers. Debian's Simbody is built without NDEBUG and a
 # class layout depends on it (TOOLCHAIN.md, crash 1): these files are compiled with -UNDEBUG,
@@ -10,12 +10,14 @@
 # C++20's reversed comparison candidates make `index == index` ambiguous (a hard error in GCC 12).
 set(ODILAB_SIMBODY_SOURCES
   src/simbody_system.cpp
-  src/simbody_robot_model.cpp)
+  src/simbody_robot_model.cpp
+  src/simbody_plant.cpp)
 
 odilab_add_module(plants
   SOURCES
     src/double_integrator.cpp
     src/sensor.cpp
+    src/joint_sensor.cpp
     src/urdf_loader.cpp
     src/kinematic_tree.cpp
     src/tree_kinematics.cpp

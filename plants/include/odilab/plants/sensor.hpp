@@ -2,8 +2,8 @@
 
 /// @file
 /// The sensor model between a plant and a sampled controller: additive Gaussian noise on the
-/// measured position, quantisation, velocity by finite difference of the measured position, and
-/// a delay of a whole number of ticks.
+/// measured position, quantisation, velocity by finite difference of the measured position, an
+/// optional first-order low-pass filter of that velocity, and a delay of a whole number of ticks.
 ///
 /// At tick k (time t_k = t_0 + k dt) with true position x_k:
 ///   m_k  = Q(x_k + n_k),   n_k ~ N(0, sigma^2) (std::mt19937_64 seeded with `seed`, drawn
@@ -12,8 +12,11 @@
 ///   v_k  = (m_k - m_{k-1}) / dt  (finite difference, computed as a product with 1/dt; at k = 0:
 ///   the true initial rate xd_0),
 ///        or the true rate xd_k when `finite_difference` is false,
-/// and the controller receives (m_{k-d}, v_{k-d}) with d = delay_ticks; before d ticks have
-/// passed it receives (m_0, v_0). The same seed gives the same numbers (with the same standard
+///   w_k  = w_{k-1} + alpha (v_k - w_{k-1}),  w_0 = v_0  (low-pass filter of the rate, the exact
+///          discretisation over one tick of w' = 2 pi fc (v - w) with v held:
+///          alpha = 1 - exp(-2 pi fc dt), fc = lowpass_cutoff_hz; w_k = v_k when fc = 0),
+/// and the controller receives (m_{k-d}, w_{k-d}) with d = delay_ticks; before d ticks have
+/// passed it receives (m_0, w_0). The same seed gives the same numbers (with the same standard
 /// library).
 
 #include <cstdint>
@@ -33,6 +36,8 @@ struct SensorParameters {
   int delay_ticks = 0;            ///< delay [ticks], 0 .. kMaxDelayTicks
   std::uint64_t seed = 1;         ///< seed of the noise generator
   bool finite_difference = true;  ///< velocity by finite difference (true) or the true rate
+  /// Cutoff frequency of the low-pass filter of the rate [Hz], finite, >= 0; 0: no filter.
+  double lowpass_cutoff_hz = 0;
 };
 
 /// What the controller receives at one tick.
@@ -41,7 +46,8 @@ struct Measurement {
   double xd_mps = 0;  ///< estimated rate [m/s]
 };
 
-/// Throws core::InvalidInput naming "dt", "noise_sigma", "quantum" or "delay" when out of range.
+/// Throws core::InvalidInput naming "dt", "noise_sigma", "quantum", "delay" or "lowpass" when
+/// out of range.
 void require_valid(const SensorParameters& parameters);
 
 /// Sensor model (see the file comment). Allocates its delay line once, at construction; reset()
@@ -67,7 +73,9 @@ class Sensor {
   long tick_ = 0;
   std::size_t write_ = 0;  // next slot of line_ to write
   double previous_m_ = 0;
-  double rate_scale_;  // 1 / dt
+  double filtered_rate_ = 0;  // w_{k-1}
+  double rate_scale_;         // 1 / dt
+  double lowpass_alpha_;      // 1 - exp(-2 pi fc dt); 1 when the filter is off
 };
 
 }  // namespace odilab::plants

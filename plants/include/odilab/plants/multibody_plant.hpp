@@ -1,0 +1,220 @@
+#pragma once
+
+/// @file
+/// A robot from URDF as a continuous-time plant: Simbody's multibody dynamics plus an actuator
+/// layer, stepped tick by tick under a zero-order-hold command.
+///
+/// Tick k covers [t_k, t_{k+1}] with t_k = t_0 + k dt (computed from the integer k, never by
+/// accumulating dt). step() holds the command constant over the tick, restarts the integrator
+/// at t_k (the right-hand side jumps with the command) and integrates to exactly t_{k+1}. With
+/// a floating base or welded feet the state is then projected onto the constraints (unit base
+/// quaternion, feet on their welds) with Simbody's System::project().
+///
+/// Equations of motion (Simbody, RobotModel's conventions for q, v, gravity):
+///   M(q) vdot + N(q, v) = S' (tau_act + tau_passive) + sum_i J_i' f_i,
+/// with, per joint j (of the n = joints().size() moving joints, in coordinate order):
+/// * torque servo:   tau_act_j = sat_j(tau_cmd_j),
+/// * position servo: tau_act_j = sat_j(kp_j (q*_j - q_j) + kd_j (v*_j - v_j)) (v*_j = 0 when
+///   velocity tracking is off), evaluated in continuous time, as a servo whose inner loop runs
+///   much faster than the control rate (a position-controlled humanoid's joint servo),
+/// * sat_j(x) = min(max(x, -e_j), e_j), e_j the effort limit (ServoParameters::effort_limit),
+/// * tau_passive_j = -b_j v_j - c_j tanh(v_j / v_s): viscous damping b_j and Coulomb friction c_j
+///   from the URDF <dynamics> tag, the friction smoothed with the regularisation velocity v_s
+///   (PlantOptions::friction_velocity) so that the right-hand side stays Lipschitz,
+/// * f_i the contact wrenches of the feet (ContactModel).
+///
+/// Integrators: core's SUNDIALS wrapper (CVODE Adams, CVODE BDF, ARKODE explicit RK) with
+/// tolerances rtol, atol on the state [q; v]; Simbody's own Runge-Kutta-Merson integrator as the
+/// reference for tests and benchmarks (accuracy rtol; it projects on the constraints each step).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "odilab/core/robot_model.hpp"
+#include "odilab/plants/robot_description.hpp"
+
+namespace odilab::plants {
+
+/// What the command of step() means.
+enum class ServoMode {
+  kTorque,    ///< the command is the joint effort tau [N m or N], saturated at the effort limit
+  kPosition,  ///< the command is q* (and optionally v*), tracked by a stiff PD servo
+};
+
+/// Integration method of the plant.
+enum class PlantIntegrator {
+  kCvodeAdams,               ///< CVODE Adams-Moulton, fixed-point iteration (non-stiff)
+  kCvodeBdf,                 ///< CVODE BDF, Newton with a dense direct solver (stiff)
+  kArkodeErk,                ///< ARKODE ERKStep, explicit adaptive Runge-Kutta (one-step)
+  kSimbodyRungeKuttaMerson,  ///< Simbody's Runge-Kutta-Merson: the reference, for tests only
+};
+
+/// "cvode-adams", "cvode-bdf", "arkode-erk" or "simbody-rkm".
+std::string_view to_string(PlantIntegrator integrator);
+/// Parses the names of to_string(); throws core::InvalidInput naming `parameter` otherwise.
+PlantIntegrator parse_plant_integrator(std::string_view text,
+                                       const std::string& parameter = "integrator");
+
+/// The actuator layer. Each vector has one entry (used for every joint) or one per joint.
+struct ServoParameters {
+  ServoMode mode = ServoMode::kTorque;
+  /// Position gains [N m/rad or N/m], finite, >= 0 (position mode only).
+  Eigen::VectorXd kp = Eigen::VectorXd::Constant(1, 1000.0);
+  /// Velocity gains [N m s/rad or N s/m], finite, >= 0 (position mode only).
+  Eigen::VectorXd kd = Eigen::VectorXd::Constant(1, 50.0);
+  /// Saturation of the actuator effort [N m or N], >= 0 (0: a passive joint), +inf for none;
+  /// empty: the URDF effort limits (+inf where the file gives none). Applies in both modes.
+  Eigen::VectorXd effort_limit;
+  /// Position mode: track the v* of step(q*, v*) (true) or damp towards v* = 0 (false).
+  bool track_velocity = true;
+};
+
+/// How the feet touch the ground.
+enum class ContactModel {
+  kNone,       ///< no contact
+  kWeld,       ///< each foot frame welded to the ground where it is at reset (Constraint::Weld):
+               ///< the contacts as equality constraints
+  kCompliant,  ///< each foot frame held where it is at reset by a stiff 6-D spring-damper (a
+               ///< stand-in for the un-modelled ankle flexibility)
+};
+
+/// Feet contacts. The compliant foot's wrench on the foot, at the foot frame origin F, world
+/// frame: f = -k (p_F - p_A) - d pdot_F, torque = -k_r theta a - d_r omega_F, with (p_A, R_A)
+/// the anchor pose (the foot's pose at reset) and theta a the rotation vector of R_F R_A'. Its
+/// potential energy is k |p_F - p_A|^2 / 2 + k_r theta^2 / 2. The default gains are orders of
+/// magnitude for a 50-100 kg humanoid, not identified values.
+struct ContactParameters {
+  ContactModel model = ContactModel::kNone;
+  /// Foot frames (names of URDF links), e.g. {"R_ANKLE_P_S", "L_ANKLE_P_S"} for JVRC-1.
+  std::vector<std::string> feet;
+  double stiffness_n_per_m = 1e6;                ///< k, compliant model, finite, > 0
+  double damping_ns_per_m = 3e3;                 ///< d, compliant model, finite, >= 0
+  double rotational_stiffness_nm_per_rad = 1e4;  ///< k_r, compliant model, finite, > 0
+  double rotational_damping_nms_per_rad = 1e2;   ///< d_r, compliant model, finite, >= 0
+};
+
+/// Everything the plant needs besides the robot.
+struct PlantOptions {
+  double dt_s = 0.005;  ///< control period (one tick) [s], finite, > 0
+  /// Integration method. Default chosen by bench_plant_stepping (iiwa14, 5 Hz PD servo, equal
+  /// joint-angle accuracy ~1e-7 rad): CVODE Adams was the fastest SUNDIALS method, about as
+  /// fast as Simbody's RKM; ARKODE's ERK, although one-step, needed ~3x its steps per tick.
+  PlantIntegrator integrator = PlantIntegrator::kCvodeAdams;
+  double rtol = 1e-8;   ///< relative tolerance (> 0); Simbody RKM: its accuracy
+  double atol = 1e-10;  ///< absolute tolerance on every state entry (> 0); not used by RKM
+  /// Largest internal step [s], >= 0; 0: none. SUNDIALS methods only.
+  double max_step_s = 0;
+  /// First internal step of every tick [s], >= 0; 0: the solver's estimate at each restart.
+  /// SUNDIALS methods only (RKM starts each tick with the step it predicted at the last one).
+  double initial_step_s = 0;
+  /// Accuracy of the projection onto the constraints after each tick (> 0); Simbody RKM: its
+  /// constraint tolerance.
+  double constraint_tolerance = 1e-10;
+  ServoParameters servo;
+  ContactParameters contacts;
+  bool use_joint_damping = true;   ///< apply the URDF viscous damping b_j
+  bool use_joint_friction = true;  ///< apply the URDF Coulomb friction c_j
+  /// Regularisation velocity v_s of the friction's tanh [rad/s or m/s], finite, > 0.
+  double friction_velocity = 0.01;
+};
+
+/// Work done by the integrator.
+struct PlantCounters {
+  long steps = 0;         ///< accepted internal steps
+  long rhs_evals = 0;     ///< right-hand-side evaluations (Simbody RKM: realizations)
+  long failed_steps = 0;  ///< error-test and convergence failures
+};
+
+/// How a tick ended.
+enum class StepStatus {
+  kOk,                 ///< the plant is at t_{k+1}
+  kIntegratorFailure,  ///< the integrator failed; the plant stays at t_k (message() says why)
+};
+
+/// The plant. Not copyable; movable. Not thread-safe: one instance per thread.
+class MultibodyPlant {
+ public:
+  /// Builds the Simbody system of `tree` with the actuator layer and the contacts. Throws
+  /// core::InvalidInput naming the option ("dt", "rtol", "atol", "max_step", "initial_step",
+  /// "constraint_tolerance", "friction_velocity", "servo.kp", "servo.kd", "servo.effort_limit",
+  /// "contacts.feet", "contacts.stiffness", "contacts.damping", "contacts.rotational_stiffness",
+  /// "contacts.rotational_damping") when out of range, and "contacts.feet" for an unknown frame
+  /// or contacts without feet. The plant is at the neutral configuration, at rest, at t = 0.
+  MultibodyPlant(const KinematicTree& tree, const PlantOptions& options);
+  ~MultibodyPlant();
+  MultibodyPlant(MultibodyPlant&&) noexcept;
+  MultibodyPlant& operator=(MultibodyPlant&&) noexcept;
+  MultibodyPlant(const MultibodyPlant&) = delete;
+  MultibodyPlant& operator=(const MultibodyPlant&) = delete;
+
+  /// Restarts at tick 0, time t0_s, from (q, v) (sizes nq(), nv(); a floating base's quaternion
+  /// is normalised). Welded or compliant feet are anchored where the feet are in q; (q, v) are
+  /// then projected onto the constraints (v loses the feet's velocity). Throws
+  /// core::InvalidInput ("q", "v", "t0") on a wrong size or a non-finite entry. Resets the
+  /// counters and holds a zero command (torque mode) or q* = q, v* = v (position mode).
+  void reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
+             double t0_s = 0);
+
+  /// Advances one tick holding `command` (size joints().size()): tau in torque mode, q* in
+  /// position mode (with v* = 0). Throws core::InvalidInput ("command") on a wrong size or a
+  /// non-finite entry.
+  [[nodiscard]] StepStatus step(const Eigen::Ref<const Eigen::VectorXd>& command);
+  /// Position mode: advances one tick tracking q* and v* (sizes joints().size()). Throws
+  /// core::InvalidInput ("q_star", "v_star") on a wrong size or a non-finite entry and
+  /// std::logic_error in torque mode.
+  [[nodiscard]] StepStatus step(const Eigen::Ref<const Eigen::VectorXd>& q_star,
+                                const Eigen::Ref<const Eigen::VectorXd>& v_star);
+
+  /// Current time t_k [s].
+  double time() const;
+  /// Ticks done since reset().
+  long tick() const;
+  /// Configuration, nq() entries (RobotModel's layout).
+  const Eigen::VectorXd& q() const;
+  /// Generalised velocity, nv() entries (RobotModel's layout).
+  const Eigen::VectorXd& v() const;
+  int nq() const;
+  int nv() const;
+  /// The moving joints in coordinate order: the command has one entry per joint.
+  const std::vector<core::JointInfo>& joints() const;
+
+  /// Actuator effort tau_act [N m or N] (one per joint) at the current state under the held
+  /// command; passive damping and friction not included.
+  Eigen::VectorXd actuator_effort() const;
+  /// Kinetic energy [J] at the current state.
+  double kinetic_energy() const;
+  /// Potential energy [J]: gravity (zero at world height 0) plus the compliant feet's springs.
+  double potential_energy() const;
+
+  /// Index of a frame (a URDF link) by name; throws core::InvalidInput("frame", name, ...).
+  int frame_index(std::string_view name) const;
+  /// Pose of a frame in the world at the current state.
+  Eigen::Isometry3d frame_pose(int frame) const;
+
+  /// Number of feet contacts (0 with ContactModel::kNone).
+  int contact_count() const;
+  /// Wrench [torque; force] [N m; N] that the ground exerts on foot i (order of
+  /// ContactParameters::feet), world frame, at the foot frame's origin, at the current state
+  /// under the held command (for welds: the constraint reaction of Simbody's acceleration
+  /// solution). Throws std::out_of_range for a bad i.
+  core::Vector6d contact_wrench(int i) const;
+
+  /// Counters of the last tick (zero after reset()).
+  const PlantCounters& last_tick_counters() const;
+  /// Counters accumulated since reset().
+  const PlantCounters& total_counters() const;
+  /// Why the last step() failed (empty otherwise).
+  const std::string& message() const;
+  const PlantOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace odilab::plants

@@ -1,0 +1,724 @@
+// MultibodyPlant: the Simbody system of a robot with the actuator layer (servo, joint damping
+// and friction) and the feet contacts, integrated by core's SUNDIALS wrapper or, as the
+// reference, by Simbody's Runge-Kutta-Merson integrator.
+
+#include <fmt/format.h>
+
+#include <Simbody.h>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "odilab/core/error.hpp"
+#include "odilab/core/integrator.hpp"
+#include "odilab/plants/multibody_plant.hpp"
+#include "simbody_system.hpp"
+
+namespace odilab::plants {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// ---- Parameter checks -----------------------------------------------------------------------
+
+/// One value for every joint (size 1) or one per joint; each checked by `check`.
+template <typename Check>
+Eigen::VectorXd per_joint(const char* parameter, const Eigen::VectorXd& values, int joints,
+                          Check check) {
+  if (values.size() != 1 && values.size() != joints) {
+    throw core::InvalidInput(parameter, fmt::format("a vector of size {}", values.size()),
+                             fmt::format("size 1 (every joint) or {} (one per joint)", joints));
+  }
+  for (Eigen::Index j = 0; j < values.size(); ++j) {
+    check(parameter, values(j));
+  }
+  if (values.size() == 1) {
+    return Eigen::VectorXd::Constant(joints, values(0));
+  }
+  return values;
+}
+
+void require_gain(const char* parameter, double value) {
+  core::require_in_range(parameter, value, 0.0, kInfinity);
+}
+
+void require_effort_limit(const char* parameter, double value) {
+  if (!(value >= 0.0)) {  // NaN fails too; +inf is allowed
+    throw core::InvalidInput(parameter, core::format_number(value),
+                             "an effort >= 0 (+inf: no saturation)");
+  }
+}
+
+void require_valid(const PlantOptions& o) {
+  core::require_positive("dt", o.dt_s);
+  core::require_positive("rtol", o.rtol);
+  core::require_positive("atol", o.atol);
+  core::require_in_range("max_step", o.max_step_s, 0.0, kInfinity,
+                         "max_step >= 0 [s] (0: no limit)");
+  core::require_in_range("initial_step", o.initial_step_s, 0.0, kInfinity,
+                         "initial_step >= 0 [s] (0: the solver's estimate)");
+  core::require_positive("constraint_tolerance", o.constraint_tolerance);
+  core::require_positive("friction_velocity", o.friction_velocity);
+  const ContactParameters& c = o.contacts;
+  if (c.model == ContactModel::kNone) {
+    return;
+  }
+  if (c.feet.empty()) {
+    throw core::InvalidInput("contacts.feet", "an empty list",
+                             "at least one foot frame with a contact model");
+  }
+  if (c.model == ContactModel::kCompliant) {
+    core::require_positive("contacts.stiffness", c.stiffness_n_per_m);
+    core::require_in_range("contacts.damping", c.damping_ns_per_m, 0.0, kInfinity);
+    core::require_positive("contacts.rotational_stiffness", c.rotational_stiffness_nm_per_rad);
+    core::require_in_range("contacts.rotational_damping", c.rotational_damping_nms_per_rad, 0.0,
+                           kInfinity);
+  }
+}
+
+/// Throws InvalidInput(parameter) unless `x` has `size` finite entries.
+void require_vector(const char* parameter, const Eigen::Ref<const Eigen::VectorXd>& x,
+                    Eigen::Index size) {
+  if (x.size() != size) {
+    throw core::InvalidInput(parameter, fmt::format("a vector of size {}", x.size()),
+                             fmt::format("size {}", size));
+  }
+  for (Eigen::Index i = 0; i < size; ++i) {
+    if (!std::isfinite(x(i))) {
+      throw core::InvalidInput(parameter, fmt::format("entry {} = {}", i, x(i)), "finite entries");
+    }
+  }
+}
+
+core::IntegratorMethod sundials_method(PlantIntegrator integrator) {
+  switch (integrator) {
+    case PlantIntegrator::kCvodeAdams:
+      return core::IntegratorMethod::CvodeAdams;
+    case PlantIntegrator::kCvodeBdf:
+      return core::IntegratorMethod::CvodeBdf;
+    case PlantIntegrator::kArkodeErk:
+    case PlantIntegrator::kSimbodyRungeKuttaMerson:
+      break;
+  }
+  return core::IntegratorMethod::ArkodeErk;
+}
+
+// ---- Conversions ----------------------------------------------------------------------------
+
+Eigen::Isometry3d to_eigen(const SimTK::Transform& X) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      out.linear()(i, j) = X.R()[i][j];
+    }
+    out.translation()(i) = X.p()[i];
+  }
+  return out;
+}
+
+core::Vector6d to_wrench(const SimTK::Vec3& torque, const SimTK::Vec3& force) {
+  core::Vector6d w;
+  w << torque[0], torque[1], torque[2], force[0], force[1], force[2];
+  return w;
+}
+
+// ---- The actuator layer and the compliant feet, as one Simbody force ------------------------
+
+/// A foot frame F on body B held at the anchor pose A by the compliant contact.
+struct CompliantFoot {
+  SimTK::MobilizedBodyIndex body;
+  SimTK::Transform X_BF;
+  SimTK::Transform X_GA;  // the anchor: the foot's pose at reset
+};
+
+/// Everything the force needs, owned by the plant; the force only reads it.
+struct Actuation {
+  ServoMode mode = ServoMode::kTorque;
+  bool track_velocity = true;
+  std::vector<int> q_index, v_index;  // per joint, into Simbody's q and u
+  Eigen::VectorXd kp, kd, effort_limit, damping, friction;
+  double friction_velocity = 0.01;
+  Eigen::VectorXd held_tau, held_q, held_v;  // the zero-order-hold command
+  ContactParameters contact;
+  std::vector<CompliantFoot> feet;
+
+  /// tau_act_j at joint position qj and velocity vj (see the header's equations).
+  double effort(Eigen::Index j, double qj, double vj) const {
+    double tau = held_tau(j);
+    if (mode == ServoMode::kPosition) {
+      const double v_star = track_velocity ? held_v(j) : 0.0;
+      tau = kp(j) * (held_q(j) - qj) + kd(j) * (v_star - vj);
+    }
+    return std::clamp(tau, -effort_limit(j), effort_limit(j));
+  }
+
+  /// tau_passive_j: viscous damping and tanh-smoothed Coulomb friction.
+  double passive(Eigen::Index j, double vj) const {
+    return -damping(j) * vj - friction(j) * std::tanh(vj / friction_velocity);
+  }
+};
+
+/// The compliant contact's wrench on the foot at F in Ground, [torque; force].
+SimTK::SpatialVec compliant_wrench(const Actuation& a, const CompliantFoot& foot,
+                                   const SimTK::MobilizedBody& body, const SimTK::State& s) {
+  const SimTK::Transform& X_GB = body.getBodyTransform(s);
+  const SimTK::Transform X_GF = X_GB * foot.X_BF;
+  const SimTK::Vec3 r_BF = X_GB.R() * foot.X_BF.p();
+  const SimTK::SpatialVec& V_GB = body.getBodyVelocity(s);
+  const SimTK::Vec3 v_F = V_GB[1] + V_GB[0] % r_BF;
+  const SimTK::Vec4 angle_axis = (X_GF.R() * ~foot.X_GA.R()).convertRotationToAngleAxis();
+  const SimTK::Vec3 rotation =
+      angle_axis[0] * SimTK::Vec3(angle_axis[1], angle_axis[2], angle_axis[3]);
+  const ContactParameters& c = a.contact;
+  const SimTK::Vec3 force =
+      -c.stiffness_n_per_m * (X_GF.p() - foot.X_GA.p()) - c.damping_ns_per_m * v_F;
+  const SimTK::Vec3 torque =
+      -c.rotational_stiffness_nm_per_rad * rotation - c.rotational_damping_nms_per_rad * V_GB[0];
+  return {torque, force};
+}
+
+/// Spring energy of a compliant foot, k |p_F - p_A|^2 / 2 + k_r theta^2 / 2.
+double compliant_energy(const Actuation& a, const CompliantFoot& foot,
+                        const SimTK::MobilizedBody& body, const SimTK::State& s) {
+  const SimTK::Transform X_GF = body.getBodyTransform(s) * foot.X_BF;
+  const double theta = (X_GF.R() * ~foot.X_GA.R()).convertRotationToAngleAxis()[0];
+  const double e2 = (X_GF.p() - foot.X_GA.p()).normSqr();
+  return 0.5 * a.contact.stiffness_n_per_m * e2 +
+         0.5 * a.contact.rotational_stiffness_nm_per_rad * theta * theta;
+}
+
+class PlantForce : public SimTK::Force::Custom::Implementation {
+ public:
+  PlantForce(const SimTK::SimbodyMatterSubsystem& matter, const Actuation& actuation)
+      : matter_(matter), a_(actuation) {}
+
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                 SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
+                 SimTK::Vector& mobility_forces) const override {
+    const SimTK::Vector& q = s.getQ();
+    const SimTK::Vector& u = s.getU();
+    for (Eigen::Index j = 0; j < a_.kp.size(); ++j) {
+      const int qi = a_.q_index[std::size_t(j)];
+      const int vi = a_.v_index[std::size_t(j)];
+      mobility_forces[vi] += a_.effort(j, q[qi], u[vi]) + a_.passive(j, u[vi]);
+    }
+    for (const CompliantFoot& foot : a_.feet) {
+      const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
+      const SimTK::SpatialVec w = compliant_wrench(a_, foot, body, s);
+      const SimTK::Vec3 r_BF = body.getBodyTransform(s).R() * foot.X_BF.p();
+      body_forces[foot.body] += SimTK::SpatialVec(w[0] + r_BF % w[1], w[1]);
+    }
+  }
+
+  SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
+    double energy = 0.0;
+    for (const CompliantFoot& foot : a_.feet) {
+      energy += compliant_energy(a_, foot, matter_.getMobilizedBody(foot.body), s);
+    }
+    return energy;
+  }
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const Actuation& a_;
+};
+
+std::vector<core::JointInfo> moving_joints(const KinematicTree& tree) {
+  std::vector<core::JointInfo> joints;
+  for (const TreeBody& body : tree.bodies) {
+    if (body.kind != JointKind::kFixed && body.parent >= 0) {
+      joints.push_back(body.joint);
+    }
+  }
+  std::sort(joints.begin(), joints.end(), [](const core::JointInfo& a, const core::JointInfo& b) {
+    return a.v_index < b.v_index;
+  });
+  return joints;
+}
+
+}  // namespace
+
+std::string_view to_string(PlantIntegrator integrator) {
+  switch (integrator) {
+    case PlantIntegrator::kCvodeAdams:
+      return "cvode-adams";
+    case PlantIntegrator::kCvodeBdf:
+      return "cvode-bdf";
+    case PlantIntegrator::kArkodeErk:
+      return "arkode-erk";
+    case PlantIntegrator::kSimbodyRungeKuttaMerson:
+      return "simbody-rkm";
+  }
+  return "unknown";
+}
+
+PlantIntegrator parse_plant_integrator(std::string_view text, const std::string& parameter) {
+  for (const auto integrator :
+       {PlantIntegrator::kCvodeAdams, PlantIntegrator::kCvodeBdf, PlantIntegrator::kArkodeErk,
+        PlantIntegrator::kSimbodyRungeKuttaMerson}) {
+    if (text == to_string(integrator)) {
+      return integrator;
+    }
+  }
+  throw core::InvalidInput(parameter, std::string(text),
+                           "cvode-adams, cvode-bdf, arkode-erk or simbody-rkm");
+}
+
+// ---- The plant ------------------------------------------------------------------------------
+
+struct MultibodyPlant::Impl {
+  Impl(const KinematicTree& tree, const PlantOptions& o);
+
+  int joint_count() const { return static_cast<int>(joints.size()); }
+  bool needs_projection() const { return sys->tree.floating_base || !welds.empty(); }
+
+  void set_up_actuation();
+  void set_up_contacts();
+  void set_up_integrator();
+
+  void anchor_welds(const Eigen::VectorXd& q);
+  void set_state(const Eigen::VectorXd& q, const Eigen::Ref<const Eigen::VectorXd>& v, double t);
+  void anchor_compliant_feet();
+  void hold_current_state();
+  void refresh_outputs();
+
+  StepStatus advance();
+  StepStatus advance_sundials(double t_next);
+  StepStatus advance_rkm(double t_next);
+  int rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot);
+
+  SimTK::Transform frame_transform(int frame) const;
+  const SimTK::MobilizedBody& foot_body(int i) const;
+
+  PlantOptions options;
+  std::unique_ptr<detail::SimbodySystem> sys;
+  std::vector<core::JointInfo> joints;
+  Actuation actuation;
+  std::vector<int> foot_frames;
+  std::vector<SimTK::Constraint::Weld> welds;
+
+  SimTK::State state;  // the current state; also the scratch state of the right-hand side
+  std::optional<core::Integrator> integrator;
+  std::unique_ptr<SimTK::RungeKuttaMersonIntegrator> rkm;
+  double rkm_next_step = 0;  // RKM's predicted step size, carried over the restarts
+  Eigen::VectorXd y;         // [q; u; z] at the start of a tick
+
+  double t0 = 0;
+  long tick = 0;
+  Eigen::VectorXd q, v;
+  PlantCounters last, total;
+  std::string message;
+};
+
+MultibodyPlant::Impl::Impl(const KinematicTree& tree, const PlantOptions& o)
+    : options((require_valid(o), o)), sys(detail::build_simbody_system(tree)) {
+  joints = moving_joints(sys->tree);
+  set_up_actuation();
+  set_up_contacts();
+  // The force subsystem adopts the implementation; the handle is not needed afterwards.
+  SimTK::Force::Custom(sys->forces, new PlantForce(sys->matter, actuation));
+  sys->finalize();
+  state = sys->state;
+  set_up_integrator();
+  const Eigen::VectorXd q_neutral = [&] {
+    Eigen::VectorXd neutral = Eigen::VectorXd::Zero(sys->tree.nq);
+    if (sys->tree.floating_base) {
+      neutral(0) = 1.0;
+    }
+    return neutral;
+  }();
+  set_state(q_neutral, Eigen::VectorXd::Zero(sys->tree.nv), 0.0);
+}
+
+void MultibodyPlant::Impl::set_up_actuation() {
+  const int n = joint_count();
+  const ServoParameters& servo = options.servo;
+  Actuation& a = actuation;
+  a.mode = servo.mode;
+  a.track_velocity = servo.track_velocity;
+  a.kp = per_joint("servo.kp", servo.kp, n, require_gain);
+  a.kd = per_joint("servo.kd", servo.kd, n, require_gain);
+  a.damping.resize(n);
+  a.friction.resize(n);
+  a.effort_limit.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const core::JointInfo& joint = joints[std::size_t(j)];
+    a.q_index.push_back(joint.q_index);
+    a.v_index.push_back(joint.v_index);
+    a.damping(j) = options.use_joint_damping ? joint.damping : 0.0;
+    a.friction(j) = options.use_joint_friction ? joint.friction : 0.0;
+    a.effort_limit(j) = joint.effort_limit;
+  }
+  if (servo.effort_limit.size() > 0) {
+    a.effort_limit = per_joint("servo.effort_limit", servo.effort_limit, n, require_effort_limit);
+  }
+  a.friction_velocity = options.friction_velocity;
+  a.held_tau.setZero(n);
+  a.held_q.setZero(n);
+  a.held_v.setZero(n);
+  a.contact = options.contacts;
+}
+
+void MultibodyPlant::Impl::set_up_contacts() {
+  const ContactParameters& c = options.contacts;
+  if (c.model == ContactModel::kNone) {
+    return;
+  }
+  for (const std::string& name : c.feet) {
+    const auto& frames = sys->tree.frames;
+    const auto it = std::find_if(frames.begin(), frames.end(),
+                                 [&](const TreeFrame& f) { return f.name == name; });
+    if (it == frames.end()) {
+      throw core::InvalidInput("contacts.feet", name, "frames of the robot (URDF link names)");
+    }
+    const int frame = static_cast<int>(it - frames.begin());
+    foot_frames.push_back(frame);
+    const SimTK::MobilizedBodyIndex body = sys->frame_body[std::size_t(frame)];
+    const SimTK::Transform& X_BF = sys->frame_placement[std::size_t(frame)];
+    if (c.model == ContactModel::kWeld) {
+      welds.emplace_back(sys->matter.updGround(), SimTK::Transform(),
+                         sys->matter.updMobilizedBody(body), X_BF);
+    } else {
+      actuation.feet.push_back({body, X_BF, SimTK::Transform()});
+    }
+  }
+}
+
+void MultibodyPlant::Impl::set_up_integrator() {
+  y.resize(state.getNY());
+  if (options.integrator == PlantIntegrator::kSimbodyRungeKuttaMerson) {
+    rkm = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(sys->system);
+    rkm->setAccuracy(options.rtol);
+    rkm->setConstraintTolerance(options.constraint_tolerance);
+    rkm->setAllowInterpolation(false);
+    return;
+  }
+  core::IntegratorSettings settings;
+  settings.method = sundials_method(options.integrator);
+  settings.rtol = options.rtol;
+  settings.atol = options.atol;
+  settings.max_step = options.max_step_s;
+  settings.initial_step = options.initial_step_s;
+  integrator.emplace(
+      y.size(),
+      [this](double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+             Eigen::Ref<Eigen::VectorXd> xdot) { return rhs(t, x, xdot); },
+      settings);
+}
+
+int MultibodyPlant::Impl::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                              Eigen::Ref<Eigen::VectorXd> xdot) {
+  SimTK::Vector& state_y = state.updY();
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    state_y[int(i)] = x(i);
+  }
+  state.setTime(t);
+  sys->system.realize(state, SimTK::Stage::Acceleration);
+  const SimTK::Vector& ydot = state.getYDot();
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    xdot(i) = ydot[int(i)];
+  }
+  return 0;
+}
+
+SimTK::Transform MultibodyPlant::Impl::frame_transform(int frame) const {
+  const std::size_t f = std::size_t(frame);
+  return sys->matter.getMobilizedBody(sys->frame_body[f]).getBodyTransform(state) *
+         sys->frame_placement[f];
+}
+
+const SimTK::MobilizedBody& MultibodyPlant::Impl::foot_body(int i) const {
+  return sys->matter.getMobilizedBody(sys->frame_body[std::size_t(foot_frames[std::size_t(i)])]);
+}
+
+// Welds are topology: their ground-side frame is moved to the feet's poses at q and the
+// topology realised again (a fresh default state).
+void MultibodyPlant::Impl::anchor_welds(const Eigen::VectorXd& q_reset) {
+  for (int i = 0; i < q_reset.size(); ++i) {
+    state.updQ()[i] = q_reset(i);
+  }
+  sys->system.realize(state, SimTK::Stage::Position);
+  for (std::size_t i = 0; i < welds.size(); ++i) {
+    welds[i].setDefaultFrameOnBody1(frame_transform(foot_frames[i]));
+  }
+  state = sys->system.realizeTopology();
+  sys->system.realizeModel(state);
+}
+
+void MultibodyPlant::Impl::set_state(const Eigen::VectorXd& q_reset,
+                                     const Eigen::Ref<const Eigen::VectorXd>& v_reset, double t) {
+  if (!welds.empty()) {
+    anchor_welds(q_reset);
+  }
+  for (int i = 0; i < q_reset.size(); ++i) {
+    state.updQ()[i] = q_reset(i);
+  }
+  for (int i = 0; i < v_reset.size(); ++i) {
+    state.updU()[i] = v_reset(i);
+  }
+  state.setTime(t);
+  if (needs_projection()) {
+    sys->system.project(state, options.constraint_tolerance);
+  }
+  anchor_compliant_feet();
+  t0 = t;
+  tick = 0;
+  last = {};
+  total = {};
+  message.clear();
+  rkm_next_step = 0;
+  refresh_outputs();
+  hold_current_state();
+}
+
+void MultibodyPlant::Impl::anchor_compliant_feet() {
+  sys->system.realize(state, SimTK::Stage::Position);
+  for (std::size_t i = 0; i < actuation.feet.size(); ++i) {
+    CompliantFoot& foot = actuation.feet[i];
+    foot.X_GA = sys->matter.getMobilizedBody(foot.body).getBodyTransform(state) * foot.X_BF;
+  }
+}
+
+void MultibodyPlant::Impl::hold_current_state() {
+  actuation.held_tau.setZero();
+  for (int j = 0; j < joint_count(); ++j) {
+    actuation.held_q(j) = q(joints[std::size_t(j)].q_index);
+    actuation.held_v(j) = v(joints[std::size_t(j)].v_index);
+  }
+}
+
+void MultibodyPlant::Impl::refresh_outputs() {
+  const SimTK::Vector& state_q = state.getQ();
+  const SimTK::Vector& state_u = state.getU();
+  q.resize(state_q.size());
+  v.resize(state_u.size());
+  for (int i = 0; i < state_q.size(); ++i) {
+    q(i) = state_q[i];
+  }
+  for (int i = 0; i < state_u.size(); ++i) {
+    v(i) = state_u[i];
+  }
+}
+
+StepStatus MultibodyPlant::Impl::advance() {
+  const double t_next = t0 + static_cast<double>(tick + 1) * options.dt_s;
+  const StepStatus status = rkm ? advance_rkm(t_next) : advance_sundials(t_next);
+  total.steps += last.steps;
+  total.rhs_evals += last.rhs_evals;
+  total.failed_steps += last.failed_steps;
+  if (status != StepStatus::kOk) {
+    return status;
+  }
+  if (needs_projection()) {
+    sys->system.project(state, options.constraint_tolerance);
+  }
+  ++tick;
+  message.clear();
+  refresh_outputs();
+  return status;
+}
+
+StepStatus MultibodyPlant::Impl::advance_sundials(double t_next) {
+  const SimTK::Vector& state_y = state.getY();
+  for (int i = 0; i < state_y.size(); ++i) {
+    y(i) = state_y[i];
+  }
+  const double t_start = state.getTime();
+  integrator->reset(t_start, y);
+  const core::IntegratorCounters before = integrator->counters();
+  const core::AdvanceStatus status = integrator->advance_to(t_next);
+  const core::IntegratorCounters& after = integrator->counters();
+  last.steps = after.steps - before.steps;
+  last.rhs_evals = after.rhs_evals - before.rhs_evals;
+  last.failed_steps = after.failed_steps - before.failed_steps;
+  const Eigen::VectorXd& x = integrator->state();
+  SimTK::Vector& out = state.updY();
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    out[int(i)] = x(i);
+  }
+  if (status == core::AdvanceStatus::Failure) {
+    state.setTime(t_start);
+    message = integrator->message();
+    return StepStatus::kIntegratorFailure;
+  }
+  state.setTime(t_next);
+  return StepStatus::kOk;
+}
+
+// Simbody's integrator restarts at every tick too (the held command is not part of its state),
+// with the step size it predicted at the end of the previous tick.
+StepStatus MultibodyPlant::Impl::advance_rkm(double t_next) {
+  if (rkm_next_step > 0) {
+    rkm->setInitialStepSize(rkm_next_step);
+  }
+  rkm->initialize(state);
+  rkm->resetAllStatistics();
+  // stepTo() also returns at the start of a continuous interval: call it until t_next.
+  while (rkm->getTime() < t_next && !rkm->isSimulationOver()) {
+    rkm->stepTo(t_next, t_next);
+  }
+  last.steps = rkm->getNumStepsTaken();
+  last.rhs_evals = rkm->getNumRealizations();
+  last.failed_steps = rkm->getNumErrorTestFailures() + rkm->getNumConvergenceTestFailures();
+  if (rkm->isSimulationOver() || rkm->getTime() != t_next) {
+    message = "Simbody Runge-Kutta-Merson stopped at t = " + core::format_number(rkm->getTime());
+    return StepStatus::kIntegratorFailure;
+  }
+  state = rkm->getState();
+  rkm_next_step = rkm->getPredictedNextStepSize();
+  return StepStatus::kOk;
+}
+
+MultibodyPlant::MultibodyPlant(const KinematicTree& tree, const PlantOptions& options)
+    : impl_(std::make_unique<Impl>(tree, options)) {}
+MultibodyPlant::~MultibodyPlant() = default;
+MultibodyPlant::MultibodyPlant(MultibodyPlant&&) noexcept = default;
+MultibodyPlant& MultibodyPlant::operator=(MultibodyPlant&&) noexcept = default;
+
+void MultibodyPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const Eigen::Ref<const Eigen::VectorXd>& v, double t0_s) {
+  require_vector("q", q, nq());
+  require_vector("v", v, nv());
+  core::require_finite("t0", t0_s);
+  Eigen::VectorXd q_reset = q;
+  if (impl_->sys->tree.floating_base) {
+    const double norm = q_reset.head<4>().norm();
+    if (!(norm > 0.0)) {
+      throw core::InvalidInput("q", "a zero base quaternion", "a nonzero quaternion q(0..3)");
+    }
+    q_reset.head<4>() /= norm;
+  }
+  impl_->set_state(q_reset, v, t0_s);
+}
+
+StepStatus MultibodyPlant::step(const Eigen::Ref<const Eigen::VectorXd>& command) {
+  require_vector("command", command, impl_->joint_count());
+  Actuation& a = impl_->actuation;
+  if (a.mode == ServoMode::kTorque) {
+    a.held_tau = command;
+  } else {
+    a.held_q = command;
+    a.held_v.setZero();
+  }
+  return impl_->advance();
+}
+
+StepStatus MultibodyPlant::step(const Eigen::Ref<const Eigen::VectorXd>& q_star,
+                                const Eigen::Ref<const Eigen::VectorXd>& v_star) {
+  Actuation& a = impl_->actuation;
+  if (a.mode != ServoMode::kPosition) {
+    throw std::logic_error("MultibodyPlant::step(q_star, v_star) needs the position servo");
+  }
+  require_vector("q_star", q_star, impl_->joint_count());
+  require_vector("v_star", v_star, impl_->joint_count());
+  a.held_q = q_star;
+  a.held_v = v_star;
+  return impl_->advance();
+}
+
+double MultibodyPlant::time() const {
+  return impl_->t0 + static_cast<double>(impl_->tick) * impl_->options.dt_s;
+}
+long MultibodyPlant::tick() const {
+  return impl_->tick;
+}
+const Eigen::VectorXd& MultibodyPlant::q() const {
+  return impl_->q;
+}
+const Eigen::VectorXd& MultibodyPlant::v() const {
+  return impl_->v;
+}
+int MultibodyPlant::nq() const {
+  return impl_->sys->tree.nq;
+}
+int MultibodyPlant::nv() const {
+  return impl_->sys->tree.nv;
+}
+const std::vector<core::JointInfo>& MultibodyPlant::joints() const {
+  return impl_->joints;
+}
+
+Eigen::VectorXd MultibodyPlant::actuator_effort() const {
+  const Impl& p = *impl_;
+  Eigen::VectorXd tau(p.joint_count());
+  for (int j = 0; j < p.joint_count(); ++j) {
+    const core::JointInfo& joint = p.joints[std::size_t(j)];
+    tau(j) = p.actuation.effort(j, p.q(joint.q_index), p.v(joint.v_index));
+  }
+  return tau;
+}
+
+double MultibodyPlant::kinetic_energy() const {
+  impl_->sys->system.realize(impl_->state, SimTK::Stage::Velocity);
+  return impl_->sys->system.calcKineticEnergy(impl_->state);
+}
+
+double MultibodyPlant::potential_energy() const {
+  impl_->sys->system.realize(impl_->state, SimTK::Stage::Dynamics);
+  return impl_->sys->system.calcPotentialEnergy(impl_->state);
+}
+
+int MultibodyPlant::frame_index(std::string_view name) const {
+  const auto& frames = impl_->sys->tree.frames;
+  const auto it = std::find_if(frames.begin(), frames.end(),
+                               [&](const TreeFrame& f) { return f.name == name; });
+  if (it == frames.end()) {
+    throw core::InvalidInput("frame", std::string(name), "frames of the robot (URDF link names)");
+  }
+  return static_cast<int>(it - frames.begin());
+}
+
+Eigen::Isometry3d MultibodyPlant::frame_pose(int frame) const {
+  const auto count = static_cast<int>(impl_->sys->tree.frames.size());
+  if (frame < 0 || frame >= count) {
+    throw std::out_of_range(
+        fmt::format("MultibodyPlant::frame_pose: frame {} of {}", frame, count));
+  }
+  impl_->sys->system.realize(impl_->state, SimTK::Stage::Position);
+  return to_eigen(impl_->frame_transform(frame));
+}
+
+int MultibodyPlant::contact_count() const {
+  return static_cast<int>(impl_->foot_frames.size());
+}
+
+core::Vector6d MultibodyPlant::contact_wrench(int i) const {
+  const Impl& p = *impl_;
+  if (i < 0 || i >= contact_count()) {
+    throw std::out_of_range(
+        fmt::format("MultibodyPlant::contact_wrench: contact {} of {}", i, contact_count()));
+  }
+  const SimTK::MobilizedBody& body = p.foot_body(i);
+  if (p.welds.empty()) {
+    p.sys->system.realize(p.state, SimTK::Stage::Velocity);
+    const SimTK::SpatialVec w =
+        compliant_wrench(p.actuation, p.actuation.feet[std::size_t(i)], body, p.state);
+    return to_wrench(w[0], w[1]);
+  }
+  p.sys->system.realize(p.state, SimTK::Stage::Acceleration);
+  // Constrained body 1 of the weld is the foot; Simbody reports constraint forces with the
+  // sign opposite to applied forces, at the body origin, in Ground.
+  const SimTK::SpatialVec reaction =
+      -p.welds[std::size_t(i)].getConstrainedBodyForcesAsVector(p.state)[1];
+  const SimTK::Vec3 r_BF = body.getBodyTransform(p.state).R() *
+                           p.sys->frame_placement[std::size_t(p.foot_frames[std::size_t(i)])].p();
+  return to_wrench(reaction[0] - r_BF % reaction[1], reaction[1]);
+}
+
+const PlantCounters& MultibodyPlant::last_tick_counters() const {
+  return impl_->last;
+}
+const PlantCounters& MultibodyPlant::total_counters() const {
+  return impl_->total;
+}
+const std::string& MultibodyPlant::message() const {
+  return impl_->message;
+}
+const PlantOptions& MultibodyPlant::options() const {
+  return impl_->options;
+}
+
+}  // namespace odilab::plants
