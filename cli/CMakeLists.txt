@@ -11,7 +11,9 @@ add_executable(odilab
   src/sweep_command.cpp
   src/tune_command.cpp
   src/notebook_command.cpp
-  src/plot_command.cpp)
+  src/plot_command.cpp
+  src/robot_info_command.cpp
+  src/simulate_plant_command.cpp)
 target_link_libraries(odilab PRIVATE odilab::studies odilab::notebooks_export odilab::analysis odilab::controller odilab::plants odilab::core
   Boost::program_options fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(odilab PRIVATE ODILAB_VERSION="${PROJECT_VERSION}")

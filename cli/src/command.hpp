@@ -24,5 +24,7 @@ int run_sweep(const Args& args);
 int run_tune(const Args& args);
 int run_notebook(const Args& args);
 int run_plot(const Args& args);
+int run_robot_info(const Args& args);
+int run_simulate_plant(const Args& args);
 
 }  // namespace odilab::cli

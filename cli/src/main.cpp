@@ -37,6 +37,10 @@ constexpr Subcommand kSubcommands[] = {
     {"plot", "draw a results folder's main figures as PNG and SVG with gnuplot",
      odilab::cli::run_plot},
     {"qp", "solve a QP file in the Maros-Meszaros text format", odilab::cli::run_qp},
+    {"robot-info", "joints, limits, mass, CoM and collision shapes of a URDF robot",
+     odilab::cli::run_robot_info},
+    {"simulate-plant", "passive or servo-held run of a URDF robot in Simbody (CSV)",
+     odilab::cli::run_simulate_plant},
 };
 
 void print_usage(std::FILE* stream) {
@@ -85,7 +89,7 @@ int main(int argc, char** argv) {
   }
   fmt::print(stderr,
              "odilab: unknown command '{}': allowed gains, viable-map, portrait, verify, sweep, "
-             "tune, notebook, plot, qp (odilab --help)\n",
+             "tune, notebook, plot, qp, robot-info, simulate-plant (odilab --help)\n",
              name);
   return 2;
 }

@@ -72,6 +72,35 @@ const std::vector<BadCase> kCases = {
     {{"portrait", "--out", "OUT", "--h0", "1e400"}, "--h0"},
     {{"portrait", "--out", "FILE/sub"}, "--out"},
     {{"portrait", "--out", "OUT", "--format", "xml"}, "--format"},
+    // robot-info ("ARM": odilab's own arm; "CORPUS/": tests/plants/urdf/)
+    {{"robot-info"}, "urdf"},
+    {{"robot-info", "CORPUS/no_such_file.urdf"}, "no_such_file.urdf"},
+    {{"robot-info", "CORPUS/xml_parse_error.urdf"}, "xml_parse_error.urdf"},
+    {{"robot-info", "CORPUS/missing_inertial.urdf"}, "missing_inertial.urdf"},
+    {{"robot-info", "CORPUS/zero_axis.urdf"}, "zero_axis.urdf"},
+    {{"robot-info", "CORPUS/unknown_joint_type.urdf"}, "unknown_joint_type.urdf"},
+    {{"robot-info", "CORPUS/closed_loop.urdf"}, "closed_loop.urdf"},
+    {{"robot-info", "ARM", "--format", "yaml"}, "--format"},
+    {{"robot-info", "ARM", "--bogus"}, "--bogus"},
+    // simulate-plant
+    {{"simulate-plant", "--out", "OUT"}, "urdf"},
+    {{"simulate-plant", "CORPUS/negative_mass.urdf", "--out", "OUT"}, "negative_mass.urdf"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--servo", "velocity"}, "--servo"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--integrator", "euler"}, "--integrator"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--t-end", "-1"}, "--t-end"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--t-end", "nan"}, "--t-end"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--dt", "0"}, "--dt"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--dt", "1e-9", "--t-end", "100"}, "--t-end"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--rtol", "0"}, "--rtol"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--kp", "1,2,3"}, "--kp"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--kd", "-5"}, "--kd"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--q0", "0,0"}, "--q0"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--q0", "inf"}, "--q0"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--contacts", "glue"}, "--contacts"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--contacts", "weld"}, "--feet"},
+    {{"simulate-plant", "ARM", "--out", "OUT", "--contacts", "weld", "--feet", "no_link"},
+     "--feet"},
+    {{"simulate-plant", "ARM", "--out", "FILE/sub"}, "--out"},
     // the executable
     {{"frobnicate"}, "frobnicate"},
 };
@@ -90,6 +119,10 @@ TEST(CliBadInput, ExitTwoOneLineNamingTheFlagAndNoFiles) {
         a = out.string();
       } else if (a == "FILE/sub") {
         a = (file / "sub").string();
+      } else if (a == "ARM") {
+        a = (fs::path(ODILAB_SOURCE_DIR) / "plants/models/odilab_arm7.urdf").string();
+      } else if (a.rfind("CORPUS/", 0) == 0) {
+        a = (fs::path(ODILAB_SOURCE_DIR) / "tests/plants/urdf" / a.substr(7)).string();
       }
       shown.append(shown.empty() ? "" : " ").append(a.empty() ? std::string("''") : a);
     }

@@ -1,0 +1,225 @@
+/// End-to-end tests of `odilab robot-info` and `odilab simulate-plant`: the numbers printed are
+/// checked against values read from the URDF text by the test itself (regular expressions, not
+/// odilab's loader), against a conservation law, and against a second integrator.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli_test_support.hpp"
+
+namespace odilab::cli_test {
+namespace {
+
+const fs::path kIiwa = fs::path(ODILAB_SOURCE_DIR) / "../shared/robots/iiwa14";
+const fs::path kJvrc = fs::path(ODILAB_SOURCE_DIR) / "../shared/robots/jvrc1/jvrc1.urdf";
+const fs::path kArm = fs::path(ODILAB_SOURCE_DIR) / "plants/models/odilab_arm7.urdf";
+
+/// Sum of every <mass value="..."/> in the file.
+double urdf_mass_sum(const fs::path& file) {
+  const std::string text = read_text(file);
+  const std::regex mass(R"re(<mass\s+value\s*=\s*"([^"]+)")re");
+  double sum = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), mass); it != std::sregex_iterator();
+       ++it) {
+    sum += std::stod((*it)[1].str());
+  }
+  return sum;
+}
+
+/// Number of matches of `pattern` in the file.
+std::size_t count_matches(const fs::path& file, const std::string& pattern) {
+  const std::string text = read_text(file);
+  const std::regex re(pattern);
+  return static_cast<std::size_t>(
+      std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
+}
+
+TEST(CliRobotInfo, Iiwa14MatchesTheFile) {
+  const fs::path file = kIiwa / "iiwa14_spheres_collision.urdf";
+  const TempDir dir;
+  const RunResult r = run_odilab({"robot-info", file.string(), "--format", "json"}, dir.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["nq"], 7);
+  EXPECT_EQ(j["nv"], 7);
+  EXPECT_EQ(j["floating_base"], false);
+  ASSERT_EQ(j["joints"].size(), 7u);
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_EQ(j["joints"][k]["name"], "iiwa_joint_" + std::to_string(k + 1));
+    EXPECT_EQ(j["joints"][k]["q_index"], k);
+  }
+  // <limit drake:acceleration="8.57" effort="320" lower="-2.96705972839" upper="2.96705972839"
+  // velocity="1.4835298641951802"/>
+  std::smatch m;
+  const std::string text = read_text(file);
+  ASSERT_TRUE(std::regex_search(
+      text, m,
+      std::regex(
+          R"re(<limit[^>]*\seffort="([^"]+)" lower="([^"]+)" upper="([^"]+)" velocity="([^"]+)")re")));
+  EXPECT_DOUBLE_EQ(j["joints"][0]["effort_limit"].get<double>(), std::stod(m[1].str()));
+  EXPECT_DOUBLE_EQ(j["joints"][0]["lower"].get<double>(), std::stod(m[2].str()));
+  EXPECT_DOUBLE_EQ(j["joints"][0]["upper"].get<double>(), std::stod(m[3].str()));
+  EXPECT_DOUBLE_EQ(j["joints"][0]["velocity_limit"].get<double>(), std::stod(m[4].str()));
+  EXPECT_NEAR(j["total_mass_kg"].get<double>(), urdf_mass_sum(file), 1e-12);
+  EXPECT_EQ(j["collision_shapes"].size(), count_matches(file, "<collision"));
+  std::size_t spheres = 0;
+  for (const auto& s : j["collision_shapes"]) {
+    spheres += s["type"] == "sphere" ? 1 : 0;
+  }
+  EXPECT_EQ(spheres, count_matches(file, "<sphere"));
+}
+
+TEST(CliRobotInfo, Jvrc1FloatingBase) {
+  const TempDir dir;
+  const RunResult r =
+      run_odilab({"robot-info", kJvrc.string(), "--floating", "--format", "json"}, dir.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["joints"].size(), 44u);
+  EXPECT_EQ(j["nq"], 51);
+  EXPECT_EQ(j["nv"], 50);
+  EXPECT_EQ(j["joints"][0]["q_index"], 7);
+  EXPECT_EQ(j["joints"][0]["v_index"], 6);
+  EXPECT_NEAR(j["total_mass_kg"].get<double>(), urdf_mass_sum(kJvrc), 1e-9);
+  EXPECT_EQ(j["frames"], count_matches(kJvrc, "<link "));
+}
+
+TEST(CliRobotInfo, TextListsEveryJoint) {
+  const TempDir dir;
+  const RunResult r = run_odilab({"robot-info", kArm.string()}, dir.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("total mass"), std::string::npos) << r.out;
+  EXPECT_EQ(count_matches(kArm, R"(<joint\s[^>]*type="revolute")"), 7u);
+  for (const auto& line : split_lines(r.out)) {
+    EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+  }
+}
+
+/// Total energy of a passive run without damping or friction, read from plant.csv.
+TEST(CliSimulatePlant, PassiveIiwaConservesEnergy) {
+  const TempDir dir;
+  const fs::path out = dir / "passive";
+  const RunResult r = run_odilab(
+      {"simulate-plant", (kIiwa / "iiwa14_no_collision.urdf").string(), "--servo", "torque",
+       "--no-damping", "--no-friction", "--q0", "0.3,0.8,-0.4,-1.0,0.5,0.6,0", "--t-end", "1",
+       "--rtol", "1e-10", "--atol", "1e-12", "--progress", "never", "--out", out.string()},
+      dir.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv csv = read_csv(out / "plant.csv");
+  ASSERT_EQ(csv.rows.size(), 201u);
+  const double e0 = csv.num(0, "total_energy_J");
+  double ke_max = 0;
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    EXPECT_NEAR(csv.num(k, "t_s"), 0.005 * static_cast<double>(k), 1e-12);
+    EXPECT_NEAR(csv.num(k, "total_energy_J"), e0, 1e-7 * std::abs(e0)) << "tick " << k;
+    EXPECT_NEAR(csv.num(k, "total_energy_J"),
+                csv.num(k, "kinetic_energy_J") + csv.num(k, "potential_energy_J"), 1e-9);
+    ke_max = std::max(ke_max, csv.num(k, "kinetic_energy_J"));
+  }
+  EXPECT_GT(ke_max, 1.0);  // the arm really falls: energy moves between the two forms
+  const auto run = read_json(out / "run.json");
+  EXPECT_EQ(run["ticks_done"], 200);
+  EXPECT_EQ(run["interrupted"], false);
+  EXPECT_GT(run["rhs_evals"].get<long>(), 200);
+}
+
+/// A PD-held run integrated by two different methods ends in the same state.
+TEST(CliSimulatePlant, TwoIntegratorsAgreeUnderThePositionServo) {
+  const TempDir dir;
+  std::vector<Csv> results;
+  for (const std::string method : {"arkode-erk", "cvode-bdf", "simbody-rkm"}) {
+    const fs::path out = dir / method;
+    const RunResult r =
+        run_odilab({"simulate-plant", kArm.string(), "--servo", "position", "--q0",
+                    "0,0.6,0,-1.2,0,0.5,0", "--integrator", method, "--rtol", "1e-10", "--atol",
+                    "1e-12", "--t-end", "0.5", "--progress", "never", "--out", out.string()},
+                   dir.path());
+    ASSERT_EQ(r.code, 0) << method << ": " << r.err;
+    results.push_back(read_csv(out / "plant.csv"));
+  }
+  const std::size_t last = results[0].rows.size() - 1;
+  ASSERT_EQ(last, 100u);
+  std::size_t compared = 0;
+  for (const auto& name : results[0].header) {
+    if (name.rfind("q_", 0) != 0 && name.rfind("v_", 0) != 0) {
+      continue;
+    }
+    for (std::size_t m = 1; m < results.size(); ++m) {
+      EXPECT_NEAR(results[m].num(last, name), results[0].num(last, name), 1e-6) << name;
+    }
+    ++compared;
+  }
+  EXPECT_EQ(compared, 14u);
+  // Gravity pulls the bent arm away from q0: the servo holds it with a steady error.
+  EXPECT_NE(results[0].num(last, "q_joint2_rad"), 0.6);
+  EXPECT_NEAR(results[0].num(last, "q_joint2_rad"), 0.6, 0.05);
+}
+
+TEST(CliSimulatePlant, SigintKeepsTheFinishedTicks) {
+  const TempDir dir;
+  const fs::path out = dir / "long";
+  std::vector<std::string> args = {odilab_binary().string(),
+                                   "simulate-plant",
+                                   kJvrc.string(),
+                                   "--floating",
+                                   "--servo",
+                                   "torque",
+                                   "--t-end",
+                                   "1000",
+                                   "--progress",
+                                   "never",
+                                   "--out",
+                                   out.string()};
+  std::vector<char*> argv;
+  for (auto& a : args) {
+    argv.push_back(a.data());
+  }
+  argv.push_back(nullptr);
+  const std::string err_file = (dir / "stderr").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int e = open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int o = open("/dev/null", O_WRONLY);
+    if (o < 0 || e < 0 || dup2(o, 1) < 0 || dup2(e, 2) < 0 || chdir(dir.path().c_str()) != 0) {
+      _exit(127);
+    }
+    signal(SIGINT, SIG_DFL);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  // Wait until the first ticks are on disk (the CSV is written into a temporary file).
+  for (int i = 0; i < 100 && tmp_files_under(out).empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << read_text(err_file);
+  EXPECT_FALSE(fs::exists(out / "plant.csv"));
+  ASSERT_TRUE(fs::exists(out / "plant.partial.csv"));
+  EXPECT_TRUE(tmp_files_under(dir.path()).empty());
+  bool complete = false;
+  const Csv csv = read_csv(out / "plant.partial.csv", &complete);
+  EXPECT_TRUE(complete);
+  ASSERT_GE(csv.rows.size(), 2u);
+  const auto run = read_json(out / "run.json");
+  EXPECT_EQ(run["interrupted"], true);
+  EXPECT_EQ(run["ticks_done"].get<std::size_t>() + 1, csv.rows.size());
+  EXPECT_EQ(run["csv"], "plant.partial.csv");
+}
+
+}  // namespace
+}  // namespace odilab::cli_test
