@@ -24,9 +24,9 @@ const fs::path kIiwa = fs::path(ODILAB_SOURCE_DIR) / "../shared/robots/iiwa14";
 const fs::path kJvrc = fs::path(ODILAB_SOURCE_DIR) / "../shared/robots/jvrc1/jvrc1.urdf";
 const fs::path kArm = fs::path(ODILAB_SOURCE_DIR) / "plants/models/odilab_arm7.urdf";
 
-/// Sum of every <mass value="..."/> in the file.
+/// Sum of every <mass value="..."/> in the file, comments excluded.
 double urdf_mass_sum(const fs::path& file) {
-  const std::string text = read_text(file);
+  const std::string text = std::regex_replace(read_text(file), std::regex("<!--[\\s\\S]*?-->"), "");
   const std::regex mass(R"re(<mass\s+value\s*=\s*"([^"]+)")re");
   double sum = 0;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), mass); it != std::sregex_iterator();

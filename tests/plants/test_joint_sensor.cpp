@@ -10,9 +10,12 @@
 #include "odilab/core/error.hpp"
 #include "odilab/plants/joint_sensor.hpp"
 #include "odilab/plants/sensor.hpp"
+#include "test_support.hpp"
 
 namespace odilab::plants {
 namespace {
+
+using test::parameter_of;
 
 // Step of the true rate at tick 1 (0 before) through the filter alone (no finite difference):
 // the discrete filter's closed form is w_k = 1 - (1 - alpha)^k = 1 - exp(-2 pi fc k dt).
@@ -173,14 +176,6 @@ TEST(JointSensor, JointsGetIndependentNoiseAndTheSameSeedRepeats) {
 }
 
 TEST(JointSensor, RejectsBadSizesNamingThem) {
-  auto parameter_of = [](auto&& f) {
-    try {
-      f();
-    } catch (const core::InvalidInput& e) {
-      return e.parameter();
-    }
-    return std::string("none");
-  };
   EXPECT_EQ(parameter_of([] { JointSensor s(0, {}); }), "joints");
   SensorParameters bad;
   bad.lowpass_cutoff_hz = -2;

@@ -2,15 +2,14 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <regex>
-#include <sstream>
 #include <string>
 
 #include "odilab/core/error.hpp"
 #include "odilab/plants/robot_description.hpp"
 #include "odilab/plants/tree_kinematics.hpp"
+#include "test_support.hpp"
 
 namespace odilab::plants {
 namespace {
@@ -18,20 +17,7 @@ namespace {
 const std::filesystem::path kSource(ODILAB_SOURCE_DIR);
 const std::filesystem::path kRobots = kSource / "../shared/robots";
 
-/// Independent truth: the sum of every <mass value="..."> in the file, read with a regex.
-double sum_of_masses_in(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string xml = std::regex_replace(text.str(), std::regex("<!--[\\s\\S]*?-->"), "");
-  const std::regex mass("<mass\\s+value=\"([^\"]+)\"");
-  double sum = 0;
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), mass); it != std::sregex_iterator();
-       ++it) {
-    sum += std::stod((*it)[1].str());
-  }
-  return sum;
-}
+using test::sum_of_masses_in;
 
 int frame_named(const KinematicTree& tree, const std::string& name) {
   for (std::size_t f = 0; f < tree.frames.size(); ++f) {

@@ -10,9 +10,12 @@
 #include "odilab/plants/multibody_plant.hpp"
 #include "odilab/plants/robot_description.hpp"
 #include "odilab/plants/simbody_robot_model.hpp"
+#include "test_support.hpp"
 
 namespace odilab::plants {
 namespace {
+
+using test::parameter_of;
 
 const std::filesystem::path kRobots = std::filesystem::path(ODILAB_SOURCE_DIR) / "../shared/robots";
 constexpr double kG = 9.81;
@@ -249,14 +252,6 @@ TEST(MultibodyPlantIiwa, PositionServoHoldsAgainstGravityWithItsOwnSaturation) {
 }
 
 TEST(MultibodyPlantIiwa, RejectsBadInputNamingIt) {
-  auto parameter_of = [](auto&& f) {
-    try {
-      f();
-    } catch (const core::InvalidInput& e) {
-      return e.parameter();
-    }
-    return std::string("none");
-  };
   auto build = [](PlantOptions o) { return [o] { MultibodyPlant p(iiwa14(), o); }; };
   PlantOptions o;
   o.dt_s = 0;

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <regex>
@@ -11,6 +10,7 @@
 
 #include "odilab/core/error.hpp"
 #include "odilab/plants/robot_description.hpp"
+#include "test_support.hpp"
 
 namespace odilab::plants {
 namespace {
@@ -20,28 +20,9 @@ const std::filesystem::path kRobots = kSource / "../shared/robots";
 const std::filesystem::path kCorpus = kSource / "tests/plants/urdf";
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::string without_comments(const std::string& xml) {
-  return std::regex_replace(xml, std::regex("<!--[\\s\\S]*?-->"), "");
-}
-
-/// Independent truth: the sum of every <mass value="..."> in the file, read with a regex.
-double sum_of_masses_in(const std::filesystem::path& file) {
-  const std::string xml = without_comments(read_text(file));
-  const std::regex mass("<mass\\s+value=\"([^\"]+)\"");
-  double sum = 0;
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), mass); it != std::sregex_iterator();
-       ++it) {
-    sum += std::stod((*it)[1].str());
-  }
-  return sum;
-}
+using test::read_text;
+using test::sum_of_masses_in;
+using test::without_comments;
 
 /// Independent truth: how many <collision> blocks hold each geometry element.
 std::map<std::string, int> collision_kinds_in(const std::filesystem::path& file) {

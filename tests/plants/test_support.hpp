@@ -1,0 +1,53 @@
+#pragma once
+
+/// @file
+/// Helpers of the plants tests: independent truth read from a URDF file's text with regular
+/// expressions (never through odilab's loader), and the parameter a failing call names.
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "odilab/core/error.hpp"
+
+namespace odilab::plants::test {
+
+/// The parameter named by the core::InvalidInput that `f()` throws, or "none".
+template <typename F>
+std::string parameter_of(F&& f) {
+  try {
+    f();
+  } catch (const core::InvalidInput& e) {
+    return e.parameter();
+  }
+  return "none";
+}
+
+/// The whole file as text (empty when it cannot be read).
+inline std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// `xml` with its <!-- comments --> removed.
+inline std::string without_comments(const std::string& xml) {
+  return std::regex_replace(xml, std::regex("<!--[\\s\\S]*?-->"), "");
+}
+
+/// The sum of every <mass value="..."> in the file, comments excluded [kg].
+inline double sum_of_masses_in(const std::filesystem::path& file) {
+  const std::string xml = without_comments(read_text(file));
+  const std::regex mass("<mass\\s+value=\"([^\"]+)\"");
+  double sum = 0;
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), mass); it != std::sregex_iterator();
+       ++it) {
+    sum += std::stod((*it)[1].str());
+  }
+  return sum;
+}
+
+}  // namespace odilab::plants::test
