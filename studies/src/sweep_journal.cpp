@@ -186,9 +186,16 @@ void check_journal_folder(const JournalSpec& spec, const std::string& parameter)
   } catch (const nlohmann::json::exception&) {
     refuse(spec, parameter, fmt::format("{} is unreadable", state.filename().string()));
   }
-  if (!j.is_object() || j.value("format", "") != kFormat ||
-      j.value("fingerprint", "") != spec.fingerprint ||
-      j.value("cases", std::size_t{0}) != spec.cases) {
+  // Fields of the wrong type count as another configuration (json::value() would throw
+  // json::type_error for them: a crash of the CLI instead of a refusal).
+  const auto text_of = [&j](const char* key) {
+    const auto it = j.find(key);
+    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  const auto cases = j.find("cases");
+  if (!j.is_object() || text_of("format") != kFormat ||
+      text_of("fingerprint") != spec.fingerprint || cases == j.end() ||
+      !cases->is_number_unsigned() || cases->get<std::size_t>() != spec.cases) {
     refuse(spec, parameter, "it holds the results of another configuration");
   }
 }

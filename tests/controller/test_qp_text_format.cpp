@@ -105,5 +105,21 @@ TEST(QpTextFormat, MalformedFilesNameTheLine) {
   EXPECT_THROW(read_text_problem_file("/nonexistent/qp.txt"), core::InvalidInput);
 }
 
+// Found by fuzzing (tests/fuzz/corpus/qp_text/huge_count): a short file with a huge n made the
+// reader allocate n x n doubles before reading them (std::bad_alloc, or an ASan abort).
+TEST(QpTextFormat, HugeCountsInAShortFileFailAtTheEndOfTheFile) {
+  EXPECT_EQ(error_of("n 888884814 m 2\nP\n0.02 0\n"),
+            "invalid bad.txt line 3 = 'end of file': allowed a number (entry (0,2) of block P, "
+            "888884814 x 888884814)");
+  EXPECT_EQ(error_of("n 3 m 2147483647\nP\n1 0 0\n0 1 0\n0 0 1\nq\n0 0 0\nr\n0\nC\n1 2\n"),
+            "invalid bad.txt line 11 = 'end of file': allowed a number (entry (0,2) of block C, "
+            "2147483647 x 3)");
+  // Found by fuzzing (corpus/qp_text/huge_m_no_columns): n = 0 and a huge m looped over the
+  // m empty rows of C.
+  EXPECT_EQ(error_of("n 0 m 888888880\nP\nq\nr\n0\nC\nl\n"),
+            "invalid bad.txt line 7 = 'end of file': allowed a number (entry (0,0) of block l, "
+            "1 x 888888880)");
+}
+
 }  // namespace
 }  // namespace odilab::controller::qp

@@ -248,6 +248,26 @@ TEST(SweepJournal, RefusesAFolderOfAnotherBatch) {
   EXPECT_THROW(check_journal_folder(fake_spec(dir / "file", 10)), core::InvalidInput);
 }
 
+// Found by fuzzing (tests/fuzz/corpus/sweep_journal/format_number): a state file whose fields
+// have other types threw nlohmann::json::type_error instead of refusing the folder.
+TEST(SweepJournal, RefusesAStateFileWithFieldsOfOtherTypes) {
+  const Scratch dir;
+  JournalOptions options;
+  options.progress = core::ProgressMode::Never;
+  run_journal(fake_spec(dir / "r", 10), fake_rows, options);
+  const std::string state = read_text(dir / "r" / "sweep_state.json");
+  for (const std::string& bad :
+       {std::string(R"({"format": 1})"),
+        std::string(R"({"format": "odilab-journal-1", "cases": "10"})"),
+        std::string(R"({"format": "odilab-journal-1", "fingerprint": [], "cases": 10})"),
+        std::string("[1, 2]"), std::string("7")}) {
+    dir.write("r/sweep_state.json", bad);
+    EXPECT_THROW(check_journal_folder(fake_spec(dir / "r", 10)), core::InvalidInput) << bad;
+  }
+  dir.write("r/sweep_state.json", state);
+  EXPECT_NO_THROW(check_journal_folder(fake_spec(dir / "r", 10)));
+}
+
 TEST(SweepJournal, RefusesAJournalWithCasesOutOfOrder) {
   const Scratch dir;
   JournalOptions options;

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -95,6 +96,7 @@ class TokenReader {
   }
 
   bool at_end() const { return position_ >= tokens_.size(); }
+  std::size_t remaining() const { return tokens_.size() - position_; }
   const Token& peek() const { return tokens_[position_]; }
 
  private:
@@ -109,12 +111,22 @@ class TokenReader {
 Eigen::MatrixXd read_matrix(TokenReader& reader, const std::string& block, int rows, int cols,
                             bool allow_infinite) {
   reader.expect_keyword(block);
-  Eigen::MatrixXd m(rows, cols);
-  for (int i = 0; i < rows; ++i) {
+  // A block with more entries than the file has tokens left is read (and checked) without
+  // being stored: the read then fails at the end of the file as usual, instead of allocating
+  // rows x cols first (a huge count in a short file asked for terabytes). A block without
+  // columns holds no numbers, whatever its number of rows: no loop over them (a huge m with
+  // n = 0 spun for seconds).
+  const bool fits =
+      static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) <= reader.remaining();
+  Eigen::MatrixXd m(fits ? rows : 0, fits ? cols : 0);
+  for (int i = 0; i < rows && cols > 0; ++i) {
     for (int j = 0; j < cols; ++j) {
-      m(i, j) =
+      const double value =
           reader.number(fmt::format("entry ({},{}) of block {}, {} x {}", i, j, block, rows, cols),
                         allow_infinite);
+      if (fits) {
+        m(i, j) = value;
+      }
     }
   }
   return m;
