@@ -1,3 +1,18 @@
+# ODILAB_SANITIZE: ASan and UBSan on every target of the project (libraries, programs, tests),
+# stopping at the first UB report. ODILAB_FUZZ: the same sanitizers plus libFuzzer's coverage
+# instrumentation (clang only); the fuzz targets then link libFuzzer's main (tests/fuzz).
+if(ODILAB_SANITIZE OR ODILAB_FUZZ)
+  set(odilab_sanitizers -fsanitize=address,undefined)
+  if(ODILAB_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+      message(FATAL_ERROR "ODILAB_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
+    endif()
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+  add_compile_options(${odilab_sanitizers} -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(${odilab_sanitizers})
+endif()
+
 # odilab_module(NAME) declares the library of one module: target odilab_NAME, exported as
 # odilab::NAME, public headers under NAME/include/odilab/NAME/.
 function(odilab_set_warnings target)
@@ -33,6 +48,11 @@ function(odilab_add_gtest name)
   target_compile_definitions(${name} PRIVATE ODILAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ODILAB_BINARY_DIR="${PROJECT_BINARY_DIR}")
   odilab_set_warnings(${name})
+  if(ODILAB_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12's -Wmaybe-uninitialized gives false positives under -fsanitize=address (its manual
+    # says so), here inside std::regex's std::function in tests/plants; the normal build keeps it.
+    target_compile_options(${name} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -16,13 +16,17 @@ odilab_add_gtest(test_qp
   LIBS odilab::controller PkgConfig::IPOPT NLopt::nlopt)
 
 # The allocation test compiles the solver's sources itself, with Eigen's malloc guard
-# (EIGEN_RUNTIME_NO_MALLOC) and assertions enabled even in Release builds.
-get_target_property(qp_sources odilab_controller SOURCES)
-get_target_property(qp_source_dir odilab_controller SOURCE_DIR)
-list(TRANSFORM qp_sources PREPEND ${qp_source_dir}/)
-odilab_add_gtest(test_qp_no_malloc
-  SOURCES test_qp_no_malloc.cpp constructed_qp.cpp ${qp_sources}
-  LIBS odilab::core Eigen3::Eigen fmt::fmt)
-target_include_directories(test_qp_no_malloc PRIVATE ${qp_source_dir}/include)
-target_compile_definitions(test_qp_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-target_compile_options(test_qp_no_malloc PRIVATE -UNDEBUG)
+# (EIGEN_RUNTIME_NO_MALLOC) and assertions enabled even in Release builds. Not with sanitizers:
+# its malloc interposer forwards to glibc's allocator while ASan replaces malloc and free, so
+# blocks from one are freed by the other (the program crashes before main's tests run).
+if(NOT ODILAB_SANITIZE)
+  get_target_property(qp_sources odilab_controller SOURCES)
+  get_target_property(qp_source_dir odilab_controller SOURCE_DIR)
+  list(TRANSFORM qp_sources PREPEND ${qp_source_dir}/)
+  odilab_add_gtest(test_qp_no_malloc
+    SOURCES test_qp_no_malloc.cpp constructed_qp.cpp ${qp_sources}
+    LIBS odilab::core Eigen3::Eigen fmt::fmt)
+  target_include_directories(test_qp_no_malloc PRIVATE ${qp_source_dir}/include)
+  target_compile_definitions(test_qp_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(test_qp_no_malloc PRIVATE -UNDEBUG)
+endif()
