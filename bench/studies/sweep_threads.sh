@@ -2,6 +2,10 @@
 # Speed-up of `odilab sweep` from 1 to 2 threads (issue 3 target: >= 1.8). Runs the same sweep
 # (5 s closed-loop runs at 200 Hz with exact stepping and sensor noise) with --threads 1 and
 # --threads 2, checks that both give the same bytes, and prints the times and their ratio.
+# It also measures the machine's own ceiling: two independent single-threaded sweeps started
+# together (two processes, nothing shared) against one alone. Their throughput ratio is the
+# most any 2-thread program can gain here (shared caches, memory bandwidth, frequency, or two
+# virtual CPUs on one physical core all lower it below 2).
 # Not registered in ctest (timing depends on the machine's load).
 #
 #   bench/studies/sweep_threads.sh [PATH/TO/odilab] [CASES_PER_FORMULATION] [REPEATS]
@@ -53,13 +57,29 @@ run() {  # run THREADS -> prints the wall time in seconds
   echo "${end} - ${start}" | bc -l
 }
 
+pair() {  # two independent 1-thread sweeps at once -> prints the wall time of both
+  local start end
+  rm -rf "${work}/pa" "${work}/pb"
+  start="$(date +%s.%N)"
+  "${odilab}" sweep --config "${work}/bench.ini" --out "${work}/pa" --threads 1 \
+    --progress never >/dev/null &
+  local a=$!
+  "${odilab}" sweep --config "${work}/bench.ini" --out "${work}/pb" --threads 1 \
+    --progress never >/dev/null
+  wait "${a}"
+  end="$(date +%s.%N)"
+  echo "${end} - ${start}" | bc -l
+}
+
 cases=$((4 * per_formulation))
 min() { echo "if ($1 < $2) $1 else $2" | bc -l; }
 t1=1000000000
 t2=1000000000
+tp=1000000000
 for ((r = 0; r < repeats; ++r)); do
   t1="$(min "${t1}" "$(run 1)")"
   t2="$(min "${t2}" "$(run 2)")"
+  tp="$(min "${tp}" "$(pair)")"
 done
 if ! cmp -s "${work}/t1/sweep.csv" "${work}/t2/sweep.csv"; then
   echo "sweep_threads.sh: 1 and 2 threads gave different sweep.csv files" >&2
@@ -69,4 +89,8 @@ ratio="$(echo "${t1} / ${t2}" | bc -l)"
 printf 'sweep of %d cases (5 s at 200 Hz, exact stepping, noise), best of %d\n' "${cases}" "${repeats}"
 printf '  1 thread : %7.3f s  (%8.0f cases/s)\n' "${t1}" "$(echo "${cases} / ${t1}" | bc -l)"
 printf '  2 threads: %7.3f s  (%8.0f cases/s)\n' "${t2}" "$(echo "${cases} / ${t2}" | bc -l)"
+ceiling="$(echo "2 * ${t1} / ${tp}" | bc -l)"
 printf '  speed-up : %.2f (target >= 1.8; %s hardware threads)\n' "${ratio}" "$(nproc)"
+printf '  ceiling  : %.2f (two independent 1-thread sweeps at once: %.3f s for twice the work)\n' \
+  "${ceiling}" "${tp}"
+printf '  speed-up / ceiling: %.2f\n' "$(echo "${ratio} / ${ceiling}" | bc -l)"
