@@ -1,9 +1,10 @@
 /// Bad input: exit code 2, exactly one line on stderr naming the flag, nothing on stdout, and
-/// no output folder or file (not even a *.tmp one).
+/// no output folder or file (not even a *.tmp one), for every case of tests/bad_input/cases.txt.
 
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -13,118 +14,64 @@ namespace odilab::cli_test {
 namespace {
 
 struct BadCase {
-  std::vector<std::string> args;  ///< "OUT" is replaced by a fresh, non-existing folder
-  std::string names;              ///< text stderr must contain (the flag)
+  int line = 0;                   ///< line of tests/bad_input/cases.txt
+  std::vector<std::string> args;  ///< with the placeholders of cases.txt
+  std::string names;              ///< text stderr must contain (the flag, key or file)
 };
 
-// A regular file used by the --out-under-a-file cases; "FILE" in args is replaced by it.
-const std::vector<BadCase> kCases = {
-    // gains
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "1.2", "--bogus", "1"}, "--bogus"},
-    {{"gains", "--hd0", "-0.2", "--xi", "1.2", "--h0"}, "--h0"},  // missing value
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2"}, "--xi"},         // required flag missing
-    {{"gains", "--h0", "nan", "--hd0", "-0.2", "--xi", "1.2"}, "--h0"},
-    {{"gains", "--h0", "inf", "--hd0", "-0.2", "--xi", "1.2"}, "--h0"},
-    {{"gains", "--h0", "0.04", "--hd0", "1e400", "--xi", "1.2"}, "--hd0"},
-    {{"gains", "--h0", "", "--hd0", "-0.2", "--xi", "1.2"}, "--h0"},
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "0.7"}, "--xi"},
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "1.2", "--hd", "-0.01"}, "--hd"},
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "1.2", "--phi-p", "1", "--t-end", "-1"},
-     "--t-end"},
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "1.2", "--format", "xml"}, "--format"},
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "1.2", "--phi-v", "-3"}, "--phi-v"},
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "1.2", "--kv-min", "-1"}, "--kv-min"},
-    {{"gains", "--h0", "0.04", "--hd0", "-0.2", "--xi", "0", "--allow-underdamped"}, "--xi"},
-    // viable-map
-    {{"viable-map", "--out", "OUT", "--h0", "1:2"}, "--h0"},
-    {{"viable-map", "--out", "OUT", "--hd0", "1:2:0"}, "--hd0"},
-    {{"viable-map", "--out", "OUT", "--xi", ""}, "--xi"},
-    {{"viable-map", "--out", "OUT", "--xi", "nan"}, "--xi"},
-    {{"viable-map", "--out", "OUT", "--xi", "0.9"}, "--xi"},
-    {{"viable-map", "--out", "OUT", "--hd", "-0.04"}, "--hd"},
-    {{"viable-map", "--out", "OUT", "--t-end", "-1"}, "--t-end"},
-    {{"viable-map", "--out", "OUT", "--gains", "bogus"}, "--gains"},
-    {{"viable-map", "--out", "OUT", "--gains", "adaptive", "--kp", "4"}, "--kp"},
-    {{"viable-map", "--out", "OUT", "--gains", "fixed", "--kp", "4"}, "--kv"},
-    {{"viable-map", "--out", "OUT", "--gains", "fixed", "--kp", "4", "--kv", "5", "--xi", "1"},
-     "--xi"},
-    {{"viable-map", "--out", "OUT", "--threads", "-1"}, "--threads"},
-    {{"viable-map", "--out", "OUT", "--threads", "1.5"}, "--threads"},
-    {{"viable-map", "--out", "OUT", "--progress", "sometimes"}, "--progress"},
-    {{"viable-map", "--out", "OUT", "--integrator", "euler"}, "--integrator"},
-    {{"viable-map", "--out", "OUT", "--rtol", "0"}, "--rtol"},
-    {{"viable-map", "--out", "OUT", "--phi-p", "0:1:3log"}, "--phi-p"},
-    {{"viable-map", "--out", "FILE/sub"}, "--out"},
-    {{"viable-map", "--out", "OUT", "--unknown-flag"}, "--unknown-flag"},
-    {{"viable-map", "--out", "OUT", "--format", "xml"}, "--format"},
-    {{"viable-map", "--out", "OUT", "--h0"}, "--h0"},
-    // portrait
-    {{"portrait", "--out", "OUT", "--gains", "adaptive"}, "--gains"},
-    {{"portrait", "--out", "OUT", "--dt", "0"}, "--dt"},
-    {{"portrait", "--out", "OUT", "--t-end", "-2"}, "--t-end"},
-    {{"portrait", "--out", "OUT", "--dt", "1e-9"}, "--dt"},  // 2e9 samples
-    {{"portrait", "--out", "OUT", "--kp", "4"}, "--kp"},     // adaptive-at by default
-    {{"portrait", "--out", "OUT", "--gains", "fixed", "--kp", "4", "--kv", "5", "--xi", "1.5"},
-     "--xi"},
-    {{"portrait", "--out", "OUT", "--gains", "fixed", "--kp", "-4", "--kv", "5"}, "--kp"},
-    {{"portrait", "--out", "OUT", "--xi", "0.5"}, "--xi"},
-    {{"portrait", "--out", "OUT", "--hd0", "1:2"}, "--hd0"},
-    {{"portrait", "--out", "OUT", "--h0", "1e400"}, "--h0"},
-    {{"portrait", "--out", "FILE/sub"}, "--out"},
-    {{"portrait", "--out", "OUT", "--format", "xml"}, "--format"},
-    // robot-info ("ARM": odilab's own arm; "CORPUS/": tests/plants/urdf/)
-    {{"robot-info"}, "urdf"},
-    {{"robot-info", "CORPUS/no_such_file.urdf"}, "no_such_file.urdf"},
-    {{"robot-info", "CORPUS/xml_parse_error.urdf"}, "xml_parse_error.urdf"},
-    {{"robot-info", "CORPUS/missing_inertial.urdf"}, "missing_inertial.urdf"},
-    {{"robot-info", "CORPUS/zero_axis.urdf"}, "zero_axis.urdf"},
-    {{"robot-info", "CORPUS/unknown_joint_type.urdf"}, "unknown_joint_type.urdf"},
-    {{"robot-info", "CORPUS/closed_loop.urdf"}, "closed_loop.urdf"},
-    {{"robot-info", "ARM", "--format", "yaml"}, "--format"},
-    {{"robot-info", "ARM", "--bogus"}, "--bogus"},
-    // simulate-plant
-    {{"simulate-plant", "--out", "OUT"}, "urdf"},
-    {{"simulate-plant", "CORPUS/negative_mass.urdf", "--out", "OUT"}, "negative_mass.urdf"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--servo", "velocity"}, "--servo"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--integrator", "euler"}, "--integrator"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--t-end", "-1"}, "--t-end"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--t-end", "nan"}, "--t-end"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--dt", "0"}, "--dt"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--dt", "1e-9", "--t-end", "100"}, "--t-end"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--rtol", "0"}, "--rtol"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--kp", "1,2,3"}, "--kp"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--kd", "-5"}, "--kd"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--q0", "0,0"}, "--q0"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--q0", "inf"}, "--q0"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--contacts", "glue"}, "--contacts"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--contacts", "weld"}, "--feet"},
-    {{"simulate-plant", "ARM", "--out", "OUT", "--contacts", "weld", "--feet", "no_link"},
-     "--feet"},
-    {{"simulate-plant", "ARM", "--out", "FILE/sub"}, "--out"},
-    // the executable
-    {{"frobnicate"}, "frobnicate"},
-};
+const fs::path kSource(ODILAB_SOURCE_DIR);
+
+/// Reads tests/bad_input/cases.txt (its header comment gives the format).
+std::vector<BadCase> read_cases() {
+  std::vector<BadCase> cases;
+  const auto lines = split_lines(read_text(kSource / "tests/bad_input/cases.txt"));
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::string line = lines[i];
+    const auto separator = line.find(" :: ");
+    if (line.empty() || line.front() == '#' || separator == std::string::npos) {
+      continue;
+    }
+    BadCase c;
+    c.line = static_cast<int>(i + 1);
+    c.names = line.substr(0, separator);
+    std::string rest = line.substr(separator + 4);
+    if (const auto comment = rest.find(" #"); comment != std::string::npos) {
+      rest.resize(comment);
+    }
+    std::istringstream words(rest);
+    for (std::string word; words >> word;) {
+      c.args.push_back(word == "''" ? std::string() : word);
+    }
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
 
 TEST(CliBadInput, ExitTwoOneLineNamingTheFlagAndNoFiles) {
-  ASSERT_GE(kCases.size(), 25u);
-  for (const BadCase& c : kCases) {
+  const std::vector<BadCase> cases = read_cases();
+  ASSERT_GE(cases.size(), 90u);
+  for (const BadCase& c : cases) {
     const TempDir dir;
     const fs::path out = dir / "out";
     const fs::path file = dir / "a_file";
     std::ofstream(file) << "not a folder\n";
     std::vector<std::string> args = c.args;
-    std::string shown;
+    std::string shown = "cases.txt:" + std::to_string(c.line) + ":";
     for (auto& a : args) {
       if (a == "OUT") {
         a = out.string();
       } else if (a == "FILE/sub") {
         a = (file / "sub").string();
+      } else if (a == "DIR") {
+        a = dir.path().string();
       } else if (a == "ARM") {
-        a = (fs::path(ODILAB_SOURCE_DIR) / "plants/models/odilab_arm7.urdf").string();
+        a = (kSource / "plants/models/odilab_arm7.urdf").string();
       } else if (a.rfind("CORPUS/", 0) == 0) {
-        a = (fs::path(ODILAB_SOURCE_DIR) / "tests/plants/urdf" / a.substr(7)).string();
+        a = (kSource / "tests/plants/urdf" / a.substr(7)).string();
+      } else if (a.rfind("DATA/", 0) == 0) {
+        a = (kSource / "tests/bad_input/files" / a.substr(5)).string();
       }
-      shown.append(shown.empty() ? "" : " ").append(a.empty() ? std::string("''") : a);
+      shown.append(" ").append(a.empty() ? std::string("''") : a);
     }
     SCOPED_TRACE(shown);
     const RunResult r = run_odilab(args, dir.path());
