@@ -49,14 +49,7 @@ std::vector<qp::Problem> make_sequence(const Config& c, bool changing_hessian) {
   std::normal_distribution<double> normal;
   std::vector<qp::Problem> sequence;
   for (int k = 0; k < kTicks; ++k) {
-    for (int i = 0; i < c.n; ++i) {
-      p.g(i) += 0.003 * normal(rng);
-    }
-    for (int i = 0; i < c.n_rows; ++i) {
-      const double shift = 0.001 * normal(rng);
-      p.l(i) += shift;
-      p.u(i) += shift;
-    }
+    qp::testing::drift(p, rng, normal, 0.003, 0.001);
     if (changing_hessian) {
       p.H = (1.0 + 0.01 * std::sin(0.1 * k)) * H0;
     }

@@ -9,38 +9,14 @@
 
 #include <benchmark/benchmark.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <filesystem>
-#include <new>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "new_counter.hpp"
 #include "odilab/plants/robot_description.hpp"
 #include "odilab/plants/simbody_robot_model.hpp"
-
-namespace {
-
-std::atomic<long> g_new_calls{0};
-
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_new_calls.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -102,7 +78,7 @@ enum class Part { kSetState, kMassMatrix, kBias, kFrameJacobians, kFrameDrifts, 
 void run(benchmark::State& state, const Robot& robot, Part part) {
   Fixture f(robot);
   long iterations = 0;
-  const long new_before = g_new_calls.load();
+  const long new_before = odilab::test_support::new_calls();
   for (auto _ : state) {
     if (part == Part::kSetState || part == Part::kTick) {
       f.model.set_state(f.q, f.v);  // invalidates and re-realizes every stage
@@ -135,7 +111,8 @@ void run(benchmark::State& state, const Robot& robot, Part part) {
   }
   state.counters["nv"] = f.model.nv();
   state.counters["new_per_iter"] =
-      static_cast<double>(g_new_calls.load() - new_before) / static_cast<double>(iterations);
+      static_cast<double>(odilab::test_support::new_calls() - new_before) /
+      static_cast<double>(iterations);
 }
 
 void register_all() {

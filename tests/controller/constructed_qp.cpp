@@ -119,4 +119,16 @@ ConstructedQp construct_qp(const ConstructionOptions& o, std::uint64_t seed) {
   return c;
 }
 
+void drift(Problem& p, std::mt19937_64& rng, std::normal_distribution<double>& normal,
+           double g_sigma, double side_sigma) {
+  for (Eigen::Index i = 0; i < p.g.size(); ++i) {
+    p.g(i) += g_sigma * normal(rng);
+  }
+  for (Eigen::Index i = 0; i < p.l.size(); ++i) {
+    const double shift = side_sigma * normal(rng);
+    p.l(i) += shift;
+    p.u(i) += shift;
+  }
+}
+
 }  // namespace odilab::controller::qp::testing

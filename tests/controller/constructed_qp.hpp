@@ -4,6 +4,7 @@
 // i.e. weakly active), then derive g and the sides so that (x*, multipliers) is a KKT point.
 
 #include <cstdint>
+#include <random>
 
 #include <Eigen/Core>
 
@@ -32,5 +33,11 @@ struct ConstructionOptions {
 
 // Deterministic in (options, seed).
 ConstructedQp construct_qp(const ConstructionOptions& options, std::uint64_t seed);
+
+/// One tick of a slowly changing sequence: g(i) += g_sigma N(0,1) for every variable, then each
+/// row's two sides shifted together by side_sigma N(0,1) (draws from `normal` and `rng`, in that
+/// order, so a caller's sequence is reproducible).
+void drift(Problem& p, std::mt19937_64& rng, std::normal_distribution<double>& normal,
+           double g_sigma, double side_sigma);
 
 }  // namespace odilab::controller::qp::testing

@@ -25,14 +25,7 @@ TEST(QpWarmStart, SameSolutionAsColdInFewerIterationsOnSlowlyChangingSequences) 
     Solver cold;
     Solver warm;
     for (int k = 0; k < 30; ++k) {
-      for (int i = 0; i < o.n; ++i) {
-        p.g(i) += 0.01 * normal(rng);
-      }
-      for (int i = 0; i < o.n_rows; ++i) {
-        const double shift = 0.005 * normal(rng);
-        p.l(i) += shift;
-        p.u(i) += shift;
-      }
+      testing::drift(p, rng, normal, 0.01, 0.005);
       const Result& rc = cold.solve(p);
       const Result& rw = warm.solve(p, warm.result().active);
       ASSERT_EQ(rc.status, Status::Optimal) << rc.message();
@@ -144,14 +137,7 @@ TEST(QpWarmStart, KeptFactorisationStaysAccurateOverLongSequences) {
   Solver cold;
   int reused = 0;
   for (int k = 0; k < 3000; ++k) {
-    for (int i = 0; i < o.n; ++i) {
-      p.g(i) += 0.01 * normal(rng);
-    }
-    for (int i = 0; i < o.n_rows; ++i) {
-      const double shift = 0.003 * normal(rng);
-      p.l(i) += shift;
-      p.u(i) += shift;
-    }
+    testing::drift(p, rng, normal, 0.01, 0.003);
     const Result& rw = warm.solve(p, warm.result().active);
     ASSERT_EQ(rw.status, Status::Optimal) << "step " << k << ": " << rw.message();
     EXPECT_LE(rw.kkt.max(), 1e-8);

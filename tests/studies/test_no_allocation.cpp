@@ -4,48 +4,27 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "new_counter.hpp"
 #include "odilab/analysis/adaptive_gains.hpp"
 #include "odilab/studies/closed_loop.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace odilab::studies {
 namespace {
 
 /// Allocations of one analysis::adaptive_gains() call, made at every activation.
 long allocations_per_activation() {
-  const long before = g_allocations.load();
+  const long before = test_support::new_calls();
   const analysis::AdaptiveGains g = analysis::adaptive_gains(0.04, -0.3, 1.0);
   EXPECT_GT(g.gains.kv, 0.0);
-  return g_allocations.load() - before;
+  return test_support::new_calls() - before;
 }
 
 /// Allocations of one whole run.
 long allocations_of_one_run(ClosedLoop& loop) {
-  const long before = g_allocations.load();
+  const long before = test_support::new_calls();
   const ClosedLoopMetrics m = loop.run();
   EXPECT_TRUE(m.completed);
-  return g_allocations.load() - before;
+  return test_support::new_calls() - before;
 }
 
 TEST(NoAllocation, AdaptiveGainsAtActivationAllocateNothing) {
