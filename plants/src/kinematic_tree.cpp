@@ -80,9 +80,15 @@ class TreeBuilder {
   const Eigen::Isometry3d& placement_of(int link) const { return link_placement_[link]; }
 
  private:
-  void visit(int link) {
-    for (const int j : children_[link]) {
-      const JointDescription& joint = robot_.joints[j];
+  /// Depth first from `root`, children in file order, with an explicit stack: a chain of
+  /// thousands of links must not exhaust the call stack.
+  void visit(int root) {
+    std::vector<int> pending;  // joints still to visit, the next one last
+    push_children(root, pending);
+    while (!pending.empty()) {
+      const JointDescription& joint = robot_.joints[pending.back()];
+      pending.pop_back();
+      const int link = joint.parent;
       const Eigen::Isometry3d joint_in_body = link_placement_[link] * joint.origin;
       if (joint.kind == JointKind::kFixed) {
         link_body_[joint.child] = link_body_[link];
@@ -99,8 +105,12 @@ class TreeBuilder {
         link_body_[joint.child] = static_cast<int>(tree_.bodies.size());
         tree_.bodies.push_back(body);
       }
-      visit(joint.child);
+      push_children(joint.child, pending);
     }
+  }
+
+  void push_children(int link, std::vector<int>& pending) const {
+    pending.insert(pending.end(), children_[link].rbegin(), children_[link].rend());
   }
 
   const RobotDescription& robot_;

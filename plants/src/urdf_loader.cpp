@@ -185,6 +185,10 @@ XmlOutline outline_xml(std::string_view xml, std::string_view origin) {
   }
   XmlOutline outline;
   const bool rewritten = outline_links(*robot, origin, outline);
+  if (outline.links.size() > static_cast<std::size_t>(kMaxUrdfLinks)) {
+    fail(origin, fmt::format("{} links", outline.links.size()),
+         fmt::format("at most {} links", kMaxUrdfLinks));
+  }
   outline_joints(*robot, origin, outline);
   if (rewritten) {
     TiXmlPrinter printer;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <numbers>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include "odilab/core/error.hpp"
@@ -51,6 +52,83 @@ void expect_parents_first_and_contiguous_indices(const KinematicTree& tree) {
   }
   EXPECT_EQ(tree.nq, offset_q + static_cast<int>(tree.bodies.size()) - 1);
   EXPECT_EQ(tree.nv, offset_v + static_cast<int>(tree.bodies.size()) - 1);
+}
+
+/// A serial chain of `joints` revolute joints (joints + 1 links), each 1 cm above its parent.
+std::string chain_urdf(int joints) {
+  std::ostringstream xml;
+  xml << "<robot name=\"chain\">";
+  for (int i = 0; i <= joints; ++i) {
+    xml << "<link name=\"l" << i
+        << "\"><inertial><mass value=\"0.1\"/><inertia ixx=\"1e-4\" iyy=\"1e-4\" "
+           "izz=\"1e-4\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>";
+  }
+  for (int i = 0; i < joints; ++i) {
+    xml << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\"l" << i
+        << "\"/><child link=\"l" << i + 1
+        << "\"/><origin xyz=\"0 0 0.01\"/><limit effort=\"1\" velocity=\"1\"/></joint>";
+  }
+  xml << "</robot>";
+  return xml.str();
+}
+
+TEST(KinematicTree, AChainOfTheMostLinksAllowedIsBuiltInOrder) {
+  const RobotDescription robot = parse_urdf(chain_urdf(kMaxUrdfLinks - 1), "chain");
+  ASSERT_EQ(robot.links.size(), static_cast<std::size_t>(kMaxUrdfLinks));
+  const KinematicTree tree = make_kinematic_tree(robot, false);
+  ASSERT_EQ(tree.bodies.size(), static_cast<std::size_t>(kMaxUrdfLinks));
+  expect_parents_first_and_contiguous_indices(tree);
+  for (std::size_t b = 1; b < tree.bodies.size(); ++b) {
+    EXPECT_EQ(tree.bodies[b].parent, static_cast<int>(b) - 1);
+    EXPECT_EQ(tree.bodies[b].joint_name, (std::ostringstream() << 'j' << b - 1).str());
+  }
+}
+
+// The tree is walked with an explicit stack: the recursive walk overflowed the call stack on a
+// 100 000-link chain (found while building the bad-input corpus). The description is built in
+// memory, past the URDF size limit, to reach that depth.
+TEST(KinematicTree, AHundredThousandLinkChainDoesNotExhaustTheStack) {
+  constexpr int kLinks = 100000;
+  RobotDescription robot;
+  robot.name = "deep";
+  robot.root = 0;
+  robot.links.resize(kLinks);
+  for (int i = 0; i < kLinks; ++i) {
+    robot.links[i].name = (std::ostringstream() << 'l' << i).str();
+    robot.links[i].has_inertial = true;
+    robot.links[i].inertial.mass_kg = 0.1;
+    robot.links[i].inertial.inertia_kgm2 = 1e-4 * Eigen::Matrix3d::Identity();
+  }
+  robot.joints.resize(kLinks - 1);
+  for (int i = 0; i + 1 < kLinks; ++i) {
+    JointDescription& joint = robot.joints[i];
+    joint.name = (std::ostringstream() << 'j' << i).str();
+    joint.kind = i % 2 == 0 ? JointKind::kRevolute : JointKind::kFixed;
+    joint.parent = i;
+    joint.child = i + 1;
+  }
+  const KinematicTree tree = make_kinematic_tree(robot, false);
+  ASSERT_EQ(tree.bodies.size(), static_cast<std::size_t>(kLinks / 2 + 1));
+  for (std::size_t b = 1; b < tree.bodies.size(); ++b) {
+    ASSERT_EQ(tree.bodies[b].parent, static_cast<int>(b) - 1);
+    // Each body merges its link with the fixed child below it: two links of 0.1 kg.
+    ASSERT_NEAR(tree.bodies[b].inertial.mass_kg, b + 1 < tree.bodies.size() ? 0.2 : 0.1, 1e-12);
+  }
+}
+
+TEST(KinematicTree, OneLinkMoreThanAllowedIsRejectedWithTheCount) {
+  try {
+    parse_urdf(chain_urdf(kMaxUrdfLinks), "chain");
+    FAIL() << "accepted " << kMaxUrdfLinks + 1 << " links";
+  } catch (const core::InvalidInput& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find((std::ostringstream() << kMaxUrdfLinks + 1 << " links").str()),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find((std::ostringstream() << "at most " << kMaxUrdfLinks).str()),
+              std::string::npos)
+        << message;
+  }
 }
 
 TEST(KinematicTree, Jvrc1WithAFloatingBaseHas51CoordinatesAnd50Velocities) {

@@ -66,13 +66,17 @@ struct RobotDescription {
   std::filesystem::path source;  ///< the file read (empty when parsed from a string)
 };
 
+/// The most links a URDF may have (the largest robot models have a few hundred; the limit
+/// bounds the time and memory a hostile file can take).
+inline constexpr int kMaxUrdfLinks = 10000;
+
 /// Reads and validates a URDF file. Throws core::InvalidInput naming the file (parameter
 /// "urdf") and the offending link or joint on: missing or unreadable file, XML or URDF parse
 /// error, unknown or unsupported joint type, zero-length axis, missing <inertial> on a link
 /// that a moving joint carries (merged fixed children count), non-positive mass or an inertia
 /// that is not symmetric positive semi-definite with the triangle inequalities, negative
 /// limits (velocity, effort, damping, friction), lower > upper, closed kinematic loops, more
-/// than one root.
+/// than one root, more than kMaxUrdfLinks links.
 ///
 /// Where the URDF specification is silent or lenient:
 /// * Capsules: `<capsule radius length>` (the ROS 2 proposal) and `<drake:capsule radius length>`
@@ -93,6 +97,7 @@ struct RobotDescription {
 /// * Elements urdfdom ignores (<transmission>, <gazebo>, <sensor>, Drake's extensions) are
 ///   ignored here too; <visual> is not kept.
 RobotDescription load_urdf(const std::filesystem::path& file);
+
 /// The same from XML text; `origin` names the source in error messages.
 RobotDescription parse_urdf(std::string_view xml, std::string_view origin = "<string>");
 
