@@ -89,6 +89,7 @@ struct SimbodyRobotModel::Impl {
   std::array<SimTK::Vector_<SimTK::Vec3>, 3> weighted_axis;
   mutable SimTK::Vector com_row;                 // nv
   mutable SimTK::Vector_<SimTK::Vec3> com_bias;  // n_com
+  Eigen::VectorXd q, v;  ///< of the last set_state() (quaternion normalised)
 
   explicit Impl(const KinematicTree& tree)
       : sys(detail::build_simbody_system(tree)), applied(sys->forces, sys->matter) {
@@ -132,6 +133,11 @@ struct SimbodyRobotModel::Impl {
     }
     com_row.resize(nv);
     com_bias.resize(n_com);
+    q = Eigen::VectorXd::Zero(tree.nq);
+    v = Eigen::VectorXd::Zero(tree.nv);
+    for (int i = 0; i < tree.nq; ++i) {
+      q(i) = sys->state.getQ()[i];
+    }
     sys->system.realize(sys->state, SimTK::Stage::Velocity);
   }
 
@@ -229,7 +235,19 @@ void SimbodyRobotModel::set_state(const Eigen::Ref<const Eigen::VectorXd>& q,
   for (int i = 0; i < nv(); ++i) {
     su[i] = v(i);
   }
+  for (int i = 0; i < nq(); ++i) {
+    impl_->q(i) = sq[i];
+  }
+  impl_->v = v;
   impl_->sys->system.realize(state, SimTK::Stage::Velocity);
+}
+
+const Eigen::VectorXd& SimbodyRobotModel::q() const noexcept {
+  return impl_->q;
+}
+
+const Eigen::VectorXd& SimbodyRobotModel::v() const noexcept {
+  return impl_->v;
 }
 
 void SimbodyRobotModel::mass_matrix(Eigen::Ref<Eigen::MatrixXd> M) const {

@@ -100,6 +100,11 @@ class RobotModel {
   /// non-finite entry.
   virtual void set_state(const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& v) = 0;
+  /// The q of the last set_state() (the base quaternion normalised); the neutral
+  /// configuration before the first one. Joint-space rows (joint bounds, posture) read it.
+  virtual const Eigen::VectorXd& q() const noexcept = 0;
+  /// The v of the last set_state(); zero before the first one.
+  virtual const Eigen::VectorXd& v() const noexcept = 0;
 
   /// M(q), nv x nv, symmetric positive definite.
   virtual void mass_matrix(Eigen::Ref<Eigen::MatrixXd> M) const = 0;

@@ -60,6 +60,8 @@ class SimbodyRobotModel final : public core::RobotModel {
 
   void set_state(const Eigen::Ref<const Eigen::VectorXd>& q,
                  const Eigen::Ref<const Eigen::VectorXd>& v) override;
+  const Eigen::VectorXd& q() const noexcept override;
+  const Eigen::VectorXd& v() const noexcept override;
 
   /// M(q) [kg, kg m, kg m^2 by block], nv x nv, exactly symmetric.
   void mass_matrix(Eigen::Ref<Eigen::MatrixXd> M) const override;
