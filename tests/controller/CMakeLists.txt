@@ -15,6 +15,12 @@ odilab_add_gtest(test_qp
     test_qp_warm_start.cpp
   LIBS odilab::controller PkgConfig::IPOPT NLopt::nlopt)
 
+# Signed distance between collision shapes: closed forms, FCL, the JVRC-1 convex hulls.
+odilab_add_gtest(test_shape_distance
+  SOURCES test_shape_distance.cpp ${PROJECT_SOURCE_DIR}/tests/support/new_counter.cpp
+  LIBS odilab::controller)
+target_include_directories(test_shape_distance PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
 # The allocation test compiles the solver's sources itself, with Eigen's malloc guard
 # (EIGEN_RUNTIME_NO_MALLOC) and assertions enabled even in Release builds. Not with sanitizers:
 # its malloc interposer forwards to glibc's allocator while ASan replaces malloc and free, so
@@ -22,6 +28,7 @@ odilab_add_gtest(test_qp
 if(NOT ODILAB_SANITIZE)
   get_target_property(qp_sources odilab_controller SOURCES)
   get_target_property(qp_source_dir odilab_controller SOURCE_DIR)
+  list(FILTER qp_sources INCLUDE REGEX "^src/qp/")
   list(TRANSFORM qp_sources PREPEND ${qp_source_dir}/)
   odilab_add_gtest(test_qp_no_malloc
     SOURCES test_qp_no_malloc.cpp constructed_qp.cpp ${qp_sources}
