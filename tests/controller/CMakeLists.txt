@@ -15,6 +15,15 @@ odilab_add_gtest(test_qp
     test_qp_warm_start.cpp
   LIBS odilab::controller PkgConfig::IPOPT NLopt::nlopt)
 
+# The task-space controller: formulations per row, tasks, constraints, QP assembly.
+odilab_add_gtest(test_controller
+  SOURCES
+    test_constraints.cpp
+    test_row_formulation.cpp
+    test_task_space_controller.cpp
+    test_tasks.cpp
+  LIBS odilab::controller odilab::plants)
+
 # Signed distance between collision shapes: closed forms, FCL, the JVRC-1 convex hulls.
 odilab_add_gtest(test_shape_distance
   SOURCES test_shape_distance.cpp ${PROJECT_SOURCE_DIR}/tests/support/new_counter.cpp
