@@ -47,9 +47,29 @@ std::vector<BadCase> read_cases() {
   return cases;
 }
 
+/// Writes (once) a serial chain of `links` links, `folder/chainN.urdf`, and returns its path.
+fs::path write_chain_urdf(const fs::path& folder, int links) {
+  const fs::path file = folder / ("chain" + std::to_string(links) + ".urdf");
+  if (!fs::exists(file)) {
+    std::ofstream out(file);
+    out << "<robot name=\"chain\">\n";
+    for (int i = 0; i < links; ++i) {
+      out << "<link name=\"l" << i << "\"><inertial><mass value=\"0.1\"/><inertia ixx=\"1e-4\" "
+          << "iyy=\"1e-4\" izz=\"1e-4\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n";
+    }
+    for (int i = 0; i + 1 < links; ++i) {
+      out << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\"l" << i
+          << "\"/><child link=\"l" << i + 1 << "\"/><limit effort=\"1\" velocity=\"1\"/></joint>\n";
+    }
+    out << "</robot>\n";
+  }
+  return file;
+}
+
 TEST(CliBadInput, ExitTwoOneLineNamingTheFlagAndNoFiles) {
   const std::vector<BadCase> cases = read_cases();
   ASSERT_GE(cases.size(), 90u);
+  const TempDir generated;  // files made for the GEN/ placeholders, outside the checked folder
   for (const BadCase& c : cases) {
     const TempDir dir;
     const fs::path out = dir / "out";
@@ -70,6 +90,8 @@ TEST(CliBadInput, ExitTwoOneLineNamingTheFlagAndNoFiles) {
         a = (kSource / "tests/plants/urdf" / a.substr(7)).string();
       } else if (a.rfind("DATA/", 0) == 0) {
         a = (kSource / "tests/bad_input/files" / a.substr(5)).string();
+      } else if (a.rfind("GEN/chain", 0) == 0) {
+        a = write_chain_urdf(generated.path(), std::stoi(a.substr(9))).string();
       }
       shown.append(" ").append(a.empty() ? std::string("''") : a);
     }
