@@ -26,5 +26,6 @@ int run_notebook(const Args& args);
 int run_plot(const Args& args);
 int run_robot_info(const Args& args);
 int run_simulate_plant(const Args& args);
+int run_study(const Args& args);
 
 }  // namespace odilab::cli

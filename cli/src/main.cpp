@@ -41,6 +41,8 @@ constexpr Subcommand kSubcommands[] = {
      odilab::cli::run_robot_info},
     {"simulate-plant", "passive or servo-held run of a URDF robot in Simbody (CSV)",
      odilab::cli::run_simulate_plant},
+    {"study", "robot studies in closed loop (arm_collision, arm_velocity_bound), comparison table",
+     odilab::cli::run_study},
 };
 
 void print_usage(std::FILE* stream) {
@@ -89,7 +91,7 @@ int main(int argc, char** argv) {
   }
   fmt::print(stderr,
              "odilab: unknown command '{}': allowed gains, viable-map, portrait, verify, sweep, "
-             "tune, notebook, plot, qp, robot-info, simulate-plant (odilab --help)\n",
+             "tune, notebook, plot, qp, robot-info, simulate-plant, study (odilab --help)\n",
              name);
   return 2;
 }

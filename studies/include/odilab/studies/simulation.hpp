@@ -1,0 +1,214 @@
+#pragma once
+
+/// @file
+/// The closed loop of a robot: joint sensors -> task-space QP controller -> multibody plant,
+/// under a zero-order hold at the control period dt (docs/studies.md, "Simulation").
+///
+/// Every tick k, t_k = k dt (from the integer k, never accumulated), step() does:
+/// 1. truth:   the plant's state (q_k, v_k);
+/// 2. sense:   (q_meas, v_meas) = JointSensor(q_k, v_k) (noise, quantisation, finite-difference
+///             velocity, low-pass, delay); a floating base (if any) is passed through exactly;
+/// 3. control: TaskSpaceController::update(t_k, q_meas, v_meas) on the controller's model (a
+///             SimbodyRobotModel of the same tree, or of plants::perturbed(tree) for a model
+///             mismatch), giving tau* (torque servo) or q*, v* (position servo);
+/// 4. record:  every constraint row evaluated again on a second model at the TRUE state (the
+///             metrics are of the true margins, not of the measured ones), the commanded margin
+///             acceleration of the active rows (for the chattering index), and the CSV row;
+/// 5. hold and integrate: plants::MultibodyPlant::step() holds the command over [t_k, t_k+1]:
+///             tau* (torque servo), or the reference q*, v* of PositionReference (position
+///             servo).
+/// Ticks k = 0 .. K-1 are controlled, K = round(t_end / dt); the final state at t_K enters the
+/// margin metrics (finish()).
+///
+/// Metrics (per row, and per constraint over its rows; docs/method.md for the chattering
+/// index): min of the true margin h (position rows: s - bound [m, rad]; velocity rows:
+/// sdot - bound [m/s, rad/s]), max violation max(0, -min h), time in violation dt * (ticks with
+/// h < -1e-6: 1 um, 1 urad, 1 um/s, so that a margin converging onto its bound does not count
+/// rounding as violation), min of the true constrained quantity s (the distance of collision rows),
+/// the chattering index sum |u_k - u_k-1| over consecutive active ticks / (dt * active ticks) with
+/// u the commanded acceleration of the margin (J_s vdot* + Jdot_s v - bound'' for position rows,
+/// - bound' for velocity rows), activations and active ticks. QP: failures (status not Optimal,
+/// the controller's fallback is used), ticks per status, iterations. Wall time: model, QP
+/// build, QP solve (the controller's own split), integration, recording; real-time factor =
+/// simulated time / wall time.
+///
+/// Not thread-safe; one instance per thread. After the first tick, step() allocates nothing of
+/// its own (Simbody allocates inside some model queries, plants/simbody_robot_model.hpp).
+
+#include <Eigen/Core>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "odilab/controller/task_space_controller.hpp"
+#include "odilab/core/cancellation.hpp"
+#include "odilab/core/progress.hpp"
+#include "odilab/plants/joint_sensor.hpp"
+#include "odilab/plants/multibody_plant.hpp"
+#include "odilab/plants/robot_description.hpp"
+#include "odilab/plants/simbody_robot_model.hpp"
+
+namespace odilab::studies {
+
+/// What the position servo is sent (plant.servo.mode == kPosition).
+enum class PositionReference {
+  /// The reference integrates the QP's accelerations on itself, as position-controlled robots
+  /// are driven (mc_rtc integrates its control robot): q*_k+1 = q*_k + dt v*_k + dt^2/2 vdot_k,
+  /// v*_k+1 = v*_k + dt vdot_k from q*_0 = q0, v*_0 = v0; the QP still sees the measured state.
+  /// The servo's static error (gravity / kp) then does not accumulate.
+  kIntegrated,
+  /// The controller's own q*, v* (TaskSpaceController: integrated from the MEASURED state each
+  /// tick). A PD servo without gravity feed-forward then sags by gravity / kp every tick, which
+  /// the tasks see as a drift: only usable with very stiff servos.
+  kMeasured,
+};
+
+/// "integrated" or "measured".
+std::string_view to_string(PositionReference reference);
+
+/// Everything a Simulation needs besides the robot, its tasks and constraints.
+struct SimulationSettings {
+  double dt_s = 0.005;   ///< control period [s], finite, > 0 (overrides plant, sensor, controller)
+  double t_end_s = 3.0;  ///< duration [s], > 0 (round(t_end / dt) ticks, at most 1e7)
+  plants::PlantOptions plant;       ///< the plant (servo mode, gains, integrator, tolerances)
+  plants::SensorParameters sensor;  ///< the joint encoders (noise in rad)
+  /// The controller's model is built from perturbed(tree, *model_perturbation) when set.
+  std::optional<plants::ModelPerturbation> model_perturbation;
+  /// The controller; its dt_s and output mode are set from dt_s and plant.servo.mode.
+  controller::ControllerSettings controller;
+  PositionReference position_reference = PositionReference::kIntegrated;
+};
+
+/// Metrics of one constraint row (or of a whole constraint, aggregated over its rows).
+struct RowMetrics {
+  double min_h = 0;                ///< min of the true margin [m, rad; velocity rows per s]
+  double max_violation = 0;        ///< max(0, -min_h)
+  double time_in_violation_s = 0;  ///< dt * ticks with a true margin < -1e-6 (any row)
+  double min_value = 0;            ///< min of the true constrained quantity s (e.g. distance)
+  /// Chattering index [unit/s^3 (position rows), unit/s^2 (velocity rows)]: see the file
+  /// comment. A constraint's index is its rows' total variation over their active ticks.
+  double chattering = 0;
+  long activations = 0;
+  long active_ticks = 0;  ///< row-ticks in the QP
+};
+
+/// How run() ended.
+struct SimulationOutcome {
+  long ticks = 0;       ///< ticks asked for
+  long ticks_done = 0;  ///< ticks run (rows in the CSV)
+  bool interrupted = false;
+  bool integrator_failed = false;
+  std::string message;            ///< the integrator's message when it failed
+  std::filesystem::path csv;      ///< simulation.csv or simulation.partial.csv (empty: none)
+  std::filesystem::path summary;  ///< summary.json (empty: none)
+  double wall_time_s = 0;
+};
+
+/// Options of Simulation::run().
+struct SimulationRunOptions {
+  std::filesystem::path out_dir;  ///< empty: no files (metrics only)
+  std::string parameter = "out";  ///< named by errors about out_dir
+  core::ProgressMode progress = core::ProgressMode::Never;
+  std::string progress_label = "simulation";
+  const core::CancellationToken* cancel = nullptr;  ///< polled every tick
+  long stop_after = 0;   ///< > 0: behave as interrupted after this many ticks (tests)
+  nlohmann::json extra;  ///< merged into summary.json (object)
+  /// Called on summary.json's content just before it is written (after finish()).
+  std::function<void(nlohmann::json&)> amend_summary;
+};
+
+/// A robot in closed loop. Build it, add tasks and constraints through controller() and
+/// add_constraint(), then reset() and step() (or run()).
+class Simulation {
+ public:
+  /// Builds the plant, the controller's model, the truth model, the sensor and the controller.
+  /// Throws core::InvalidInput naming the setting ("dt", "t_end", or the plant's, sensor's and
+  /// controller's own parameter names).
+  Simulation(const plants::KinematicTree& tree, const SimulationSettings& settings);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// The controller's model (to build tasks and constraints against).
+  core::RobotModel& model() noexcept;
+  /// The model evaluated at the true state (the state of the last step(), or the final state
+  /// after finish()).
+  const core::RobotModel& truth() const noexcept;
+  controller::TaskSpaceController& controller() noexcept;
+  const controller::TaskSpaceController& controller() const noexcept;
+  const plants::MultibodyPlant& plant() const noexcept;
+  const SimulationSettings& settings() const noexcept;
+
+  /// Adds a task to the controller.
+  controller::Task& add_task(std::unique_ptr<controller::Task> task, std::string unit);
+  /// Adds a constraint to the controller; `unit` is the unit of its quantity s ("m", "rad"),
+  /// used in the CSV column names (velocity rows: unit/s). Constraints with the same `group`
+  /// (default: the constraint's name) are also aggregated together (group_metrics()), e.g.
+  /// the collision constraints of several links with one obstacle.
+  controller::Constraint& add_constraint(std::unique_ptr<controller::Constraint> constraint,
+                                         const controller::FormulationConfig& formulation,
+                                         std::string unit, std::string group = {});
+
+  /// Restarts at t = 0 from (q0, v0) (plant, sensor, controller, metrics). Sizes the CSV
+  /// columns and every buffer: add tasks and constraints before. Throws core::InvalidInput
+  /// ("q0", "v0") on a wrong size or a non-finite entry.
+  void reset(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0);
+  /// One tick (see the file comment). Returns false, leaving the plant at t_k, if the plant's
+  /// integrator failed (message() says why).
+  bool step();
+  /// Evaluates the final state t_K into the margin metrics (once, after the last step()).
+  void finish();
+
+  long tick() const noexcept;
+  long ticks() const noexcept;  ///< K
+  double time() const noexcept;
+  const std::string& message() const noexcept;
+
+  /// CSV header: t_s, q_* and v_* per joint (true state), per constraint row
+  /// CONSTRAINT_ROW_{h,hd,bound,active,kp,kv,h_true} with units, the QP's status, fallback,
+  /// iterations, active rows, times, per task TASK_error_UNIT.
+  const std::vector<std::string>& csv_columns() const noexcept;
+  /// Appends the CSV line of the last step() to `out`.
+  void append_csv_row(std::string& out) const;
+
+  /// Metrics so far: per constraint and per row of each constraint.
+  const std::vector<RowMetrics>& constraint_metrics() const noexcept;
+  const std::vector<std::vector<RowMetrics>>& row_metrics() const noexcept;
+  /// Metrics of each group over the rows of all its constraints, and the group names, in
+  /// order of first appearance.
+  const std::vector<RowMetrics>& group_metrics() const noexcept;
+  const std::vector<std::string>& group_names() const noexcept;
+  /// Index of a group by name; throws std::out_of_range when there is none.
+  std::size_t group_index(std::string_view name) const;
+  long qp_failures() const noexcept;
+  /// Wall time [s] of every tick's controller (model + QP build + QP solve), tick order.
+  const std::vector<double>& controller_times() const noexcept;
+  /// Total wall time [s] of the parts: model, build, solve, integration, recording.
+  struct WallTimes {
+    double model_s = 0, build_s = 0, solve_s = 0, integration_s = 0, recording_s = 0;
+    double total() const { return model_s + build_s + solve_s + integration_s + recording_s; }
+  };
+  const WallTimes& wall_times() const noexcept;
+  /// Simulated seconds per wall second over the ticks done (0 before the first tick).
+  double real_time_factor() const noexcept;
+
+  /// The summary of the ticks done as JSON (metrics, QP, tasks, timing).
+  nlohmann::json summary() const;
+
+  /// reset() must have been called. Runs the remaining ticks, then finish(); writes
+  /// OUT/simulation.csv (or simulation.partial.csv when interrupted or failed) and
+  /// OUT/summary.json when out_dir is set. Files are created only when the first tick is done;
+  /// throws core::InvalidInput naming options.parameter if the folder cannot be created.
+  SimulationOutcome run(const SimulationRunOptions& options);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace odilab::studies

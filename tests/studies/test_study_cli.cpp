@@ -1,0 +1,210 @@
+// End to end: `odilab study` writes one subfolder per compared formulation and a comparison
+// table whose numbers are those of each case's summary and CSV; --print-config writes an INI
+// file that --config reads back to the same config; a stopped run keeps its finished ticks
+// in simulation.partial.csv, exits with code 130 and writes no comparison; so does a real
+// SIGINT, with whole rows only.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "scratch.hpp"
+#include "study_test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using odilab::studies::testing::read_csv_table;
+using odilab::studies::testing::read_text;
+using odilab::studies::testing::Scratch;
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string quote(const std::string& s) {
+  std::string q(1, '\'');
+  for (const char c : s) {
+    if (c == '\'') {
+      q.append("'\\''");
+    } else {
+      q.push_back(c);
+    }
+  }
+  q.push_back('\'');
+  return q;
+}
+
+CliRun odilab(const std::vector<std::string>& args, const Scratch& dir) {
+  std::string command = "cd ";
+  command += quote(dir.path().string());
+  command += " && ";
+  command += quote((fs::path(ODILAB_BINARY_DIR) / "bin" / "odilab").string());
+  for (const auto& a : args) {
+    command += ' ';
+    command += quote(a);
+  }
+  command += " >";
+  command += quote((dir / "stdout").string());
+  command += " 2>";
+  command += quote((dir / "stderr").string());
+  command += " </dev/null";
+  const int status = std::system(command.c_str());
+  CliRun r;
+  r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(dir / "stdout");
+  r.err = read_text(dir / "stderr");
+  fs::remove(dir / "stdout");
+  fs::remove(dir / "stderr");
+  return r;
+}
+
+const std::string kIiwa = odilab::studies::testing::kIiwa14.string();
+
+TEST(StudyCli, FormulationAllWritesSubfoldersAndAComparison) {
+  const Scratch dir;
+  const CliRun r =
+      odilab({"study", "arm_collision", "--robot", "iiwa14", "--formulation", "all", "--t-end", "1",
+              "--set", "noise_sigma=1e-4", "--progress", "never", "--out", "out"},
+             dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const fs::path out = dir / "out";
+  const auto table = read_csv_table(out / "comparison.csv");
+  ASSERT_EQ(table.rows.size(), 4U);
+  EXPECT_FALSE(table.ragged);
+  EXPECT_TRUE(fs::exists(out / "comparison.md"));
+  EXPECT_TRUE(fs::exists(out / "run.json"));
+  const std::vector<std::string> names = {"adaptive", "damper", "viability", "cbf"};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    SCOPED_TRACE(names[i]);
+    EXPECT_EQ(table.rows[i][table.col("case")], names[i]);
+    const fs::path sub = out / names[i];
+    const nlohmann::json summary = nlohmann::json::parse(read_text(sub / "summary.json"));
+    const nlohmann::json run = nlohmann::json::parse(read_text(sub / "run.json"));
+    EXPECT_EQ(run["command"], "study");
+    EXPECT_EQ(summary["config"]["formulation"], names[i]);
+    EXPECT_EQ(summary["ticks_done"], 200);
+    const auto csv = read_csv_table(sub / "simulation.csv");
+    ASSERT_EQ(csv.rows.size(), 200U);
+    // The comparison's numbers are the summary's.
+    const nlohmann::json& m = summary["study_metrics"];
+    EXPECT_EQ(table.num(i, table.col("min_distance_m")), m["min_distance_m"].get<double>());
+    EXPECT_EQ(table.num(i, table.col("qp_failures")), m["qp_failures"].get<double>());
+    // The min distance is the smallest h_true + delta_min of the collision rows (the metric
+    // also sees the final state, one sample more than the CSV).
+    double smallest = 1e9;
+    for (std::size_t c = 0; c < csv.header.size(); ++c) {
+      const std::string& h = csv.header[c];
+      if (h.rfind("collision_", 0) == 0 && h.find("_h_true_m") != std::string::npos) {
+        for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+          smallest = std::min(smallest, csv.num(k, c) + 0.06);
+        }
+      }
+    }
+    EXPECT_LE(m["min_distance_m"].get<double>(), smallest + 1e-12);
+    EXPECT_NEAR(m["min_distance_m"].get<double>(), smallest, 1e-3);
+  }
+  EXPECT_NE(r.out.find("study adaptive:"), std::string::npos) << r.out;
+}
+
+TEST(StudyCli, PrintConfigReadsBack) {
+  const Scratch dir;
+  const CliRun first = odilab({"study", "arm_velocity_bound", "--robot", "iiwa14", "--set",
+                               "gamma=200", "--t-end", "0.5", "--print-config"},
+                              dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_NE(first.out.find("gamma = 200"), std::string::npos);
+  EXPECT_NE(first.out.find("ee_frame = iiwa_link_ee"), std::string::npos);
+  dir.write("c.ini", first.out);
+  const CliRun second =
+      odilab({"study", "arm_velocity_bound", "--config", "c.ini", "--print-config"}, dir);
+  ASSERT_EQ(second.code, 0) << second.err;
+  EXPECT_EQ(second.out, first.out);
+  EXPECT_FALSE(fs::exists(dir / "results"));
+}
+
+TEST(StudyCli, StopAfterKeepsTheFinishedTicks) {
+  const Scratch dir;
+  const CliRun r =
+      odilab({"study", "arm_collision", "--robot", "iiwa14", "--formulation", "all", "--t-end", "1",
+              "--progress", "never", "--stop-after", "30", "--out", "out"},
+             dir);
+  EXPECT_EQ(r.code, 130) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
+  const fs::path sub = dir / "out" / "adaptive";
+  EXPECT_FALSE(fs::exists(sub / "simulation.csv"));
+  const auto csv = read_csv_table(sub / "simulation.partial.csv");
+  EXPECT_EQ(csv.rows.size(), 30U);
+  EXPECT_FALSE(csv.ragged);
+  EXPECT_TRUE(fs::exists(sub / "summary.partial.json"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "comparison.csv"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "damper"));  // later cases are not run
+}
+
+TEST(StudyCli, SigintKeepsWholeTicks) {
+  const Scratch dir;
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (chdir(dir.path().c_str()) != 0) {
+      _exit(127);
+    }
+    const int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    signal(SIGINT, SIG_DFL);
+    const std::string bin = (fs::path(ODILAB_BINARY_DIR) / "bin" / "odilab").string();
+    execl(bin.c_str(), bin.c_str(), "study", "arm_collision", "--t-end", "60", "--progress",
+          "never", "--out", "out", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Interrupt once some ticks are written (12000 ticks in all: many seconds).
+  const fs::path tmp = dir / "out" / "simulation.csv.tmp";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::error_code ec;
+    if (fs::exists(tmp, ec) && fs::file_size(tmp, ec) > 200000) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 0) {
+    GTEST_SKIP() << "the study finished before the interrupt arrived";
+  }
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const fs::path out = dir / "out";
+  EXPECT_FALSE(fs::exists(out / "simulation.csv"));
+  EXPECT_FALSE(fs::exists(tmp));
+  EXPECT_FALSE(fs::exists(out / "comparison.csv"));
+  const auto csv = read_csv_table(out / "simulation.partial.csv");
+  EXPECT_FALSE(csv.ragged);
+  const nlohmann::json s = nlohmann::json::parse(read_text(out / "summary.partial.json"));
+  EXPECT_EQ(s["interrupted"], true);
+  EXPECT_GT(csv.rows.size(), 0U);
+  EXPECT_LT(csv.rows.size(), 12000U);
+  EXPECT_EQ(s["ticks_done"].get<std::size_t>(), csv.rows.size());
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    ASSERT_EQ(csv.num(k, csv.col("t_s")), static_cast<double>(k) * 0.005) << k;
+  }
+}
+
+}  // namespace
