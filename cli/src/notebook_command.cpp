@@ -19,7 +19,7 @@ namespace {
 
 /// A plain file name ending with .ipynb (the notebook lives in the results folder).
 std::string notebook_name(const po::variables_map& vm) {
-  const std::string name = vm["output"].as<std::string>();
+  std::string name = vm["output"].as<std::string>();
   const std::filesystem::path p(name);
   if (name.empty() || p.filename() != p || name.starts_with(".") || p.extension() != ".ipynb") {
     throw core::InvalidInput("--output", fmt::format("'{}'", name),

@@ -79,7 +79,7 @@ class NotebookBuilder {
   int count_ = 0;
 };
 
-std::string markdown_escape(std::string text) {
+std::string markdown_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     if (c == '|' || c == '*' || c == '_' || c == '`' || c == '<' || c == '>') {
@@ -109,7 +109,7 @@ void parameter_rows(const json& value, const std::string& prefix,
       return;
     }
     for (const auto& [key, item] : value.items()) {
-      parameter_rows(item, prefix.empty() ? key : prefix + "." + key, rows);
+      parameter_rows(item, prefix.empty() ? key : fmt::format("{}.{}", prefix, key), rows);
     }
     return;
   }
@@ -286,7 +286,7 @@ std::string notebook_json(const ResultsFolder& folder) {
 }
 
 fs::path write_notebook(const ResultsFolder& folder, const std::string& name) {
-  const fs::path target = folder.dir / name;
+  fs::path target = folder.dir / name;
   core::write_file_atomically(target, notebook_json(folder), "RESULTS_DIR");
   return target;
 }

@@ -141,7 +141,7 @@ struct Script {
 
   /// Starts a new data block and returns its name ($D1, $D2, ...).
   std::string block(const std::string& content) {
-    const std::string name = fmt::format("$D{}", ++blocks);
+    std::string name = fmt::format("$D{}", ++blocks);
     data += name + " << EOD\n" + content + "EOD\n";
     return name;
   }
@@ -204,6 +204,7 @@ void viable_map_figures(const ResultsFolder& folder, const json& run, const std:
   std::set<std::vector<double>> combinations;
   for (std::size_t r = 0; r < t.size(); ++r) {
     std::vector<double> key;
+    key.reserve(group.size());
     for (std::size_t g : group) {
       key.push_back(t.num(r, g));
     }

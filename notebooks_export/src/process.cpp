@@ -51,6 +51,7 @@ ProcessResult run_process(const fs::path& program, const std::vector<std::string
   argv_text.push_back(program.string());
   argv_text.insert(argv_text.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(argv_text.size() + 1);
   for (auto& a : argv_text) {
     argv.push_back(a.data());
   }

@@ -67,6 +67,7 @@ struct DoubleIntegrator::Sundials {
               return 0;
             },
             settings) {}
+  ~Sundials() = default;
   Sundials(const Sundials&) = delete;
   Sundials& operator=(const Sundials&) = delete;
 };

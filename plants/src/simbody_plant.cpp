@@ -319,6 +319,7 @@ MultibodyPlant::Impl::Impl(const KinematicTree& tree, const PlantOptions& o)
   set_up_actuation();
   set_up_contacts();
   // The force subsystem adopts the implementation; the handle is not needed afterwards.
+  // NOLINTNEXTLINE(bugprone-unused-raii): the temporary handle is the intended use
   SimTK::Force::Custom(sys->forces, new PlantForce(sys->matter, actuation));
   sys->finalize();
   state = sys->state;
@@ -476,8 +477,7 @@ void MultibodyPlant::Impl::set_state(const Eigen::VectorXd& q_reset,
 
 void MultibodyPlant::Impl::anchor_compliant_feet() {
   sys->system.realize(state, SimTK::Stage::Position);
-  for (std::size_t i = 0; i < actuation.feet.size(); ++i) {
-    CompliantFoot& foot = actuation.feet[i];
+  for (CompliantFoot& foot : actuation.feet) {
     foot.X_GA = sys->matter.getMobilizedBody(foot.body).getBodyTransform(state) * foot.X_BF;
   }
 }

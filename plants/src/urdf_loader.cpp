@@ -412,7 +412,7 @@ void convert_limits(const urdf::JointLimits& limits, std::string_view origin,
   }
   if (!std::isfinite(limits.lower) || !std::isfinite(limits.upper) || limits.lower > limits.upper) {
     fail(origin,
-         fmt::format("joint '{}' has <limit lower=\"{}\" upper=\"{}\">", joint.name, limits.lower,
+         fmt::format(R"(joint '{}' has <limit lower="{}" upper="{}">)", joint.name, limits.lower,
                      limits.upper),
          "finite lower <= upper");
   }

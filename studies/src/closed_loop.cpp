@@ -443,7 +443,7 @@ void ClosedLoop::configure(const ClosedLoopConfig& config) {
     plant_ = plants::DoubleIntegrator(c.stepping, plant_settings(c));
   }
   config_ = std::move(c);
-  formulation_ = std::move(f);
+  formulation_ = f;
   sensor_ = std::move(s);
 }
 

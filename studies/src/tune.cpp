@@ -160,6 +160,7 @@ void check_corners(const ClosedLoopConfig& base, const std::vector<TuneVariable>
                    double ramp) {
   for (const bool upper : {false, true}) {
     std::vector<double> x;
+    x.reserve(variables.size());
     for (const auto& v : variables) {
       x.push_back(upper ? v.upper : v.lower);
     }

@@ -366,7 +366,7 @@ void run_closed_loop_check(VerifyCheck check, const VerifySettings& settings, Ve
                            core::ProgressBar* progress, const core::CancellationToken* cancel) {
   std::vector<TraceSample> trace;
   long index = 0;
-  auto add = [&](ClosedLoopConfig config, VerifyCase row) -> bool {
+  auto add = [&](const ClosedLoopConfig& config, VerifyCase row) -> bool {
     if (cancel != nullptr && cancel->requested()) {
       result.completed = false;
       return false;

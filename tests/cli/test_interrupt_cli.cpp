@@ -3,12 +3,12 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,6 +26,7 @@ TEST(CliInterrupt, SigintKeepsAPartialMapOfWholeRows) {
       odilab_binary().string(), "viable-map", "--h0",  "-0.01:0.08:500", "--hd0",
       "-0.6:0.2:500",           "--progress", "never", "--out",          out.string()};
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) {
     argv.push_back(a.data());
   }
@@ -83,8 +84,9 @@ TEST(CliInterrupt, SigintKeepsAPartialMapOfWholeRows) {
   for (std::size_t i = 0; i < rows; i += 997) {
     EXPECT_TRUE(
         near(csv.num(i, "hd0_mps"), -0.6 + 0.8 * static_cast<double>(i % 500) / 499.0, 0, 1e-14));
+    const std::size_t h0_index = i / 500;
     EXPECT_TRUE(
-        near(csv.num(i, "h0_m"), -0.01 + 0.09 * static_cast<double>(i / 500) / 499.0, 0, 1e-14));
+        near(csv.num(i, "h0_m"), -0.01 + 0.09 * static_cast<double>(h0_index) / 499.0, 0, 1e-14));
   }
 
   const auto run = read_json(out / "run.json");

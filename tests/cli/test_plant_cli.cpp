@@ -4,12 +4,12 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <regex>
 #include <string>
 #include <thread>
@@ -181,6 +181,7 @@ TEST(CliSimulatePlant, SigintKeepsTheFinishedTicks) {
                                    "--out",
                                    out.string()};
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) {
     argv.push_back(a.data());
   }

@@ -14,12 +14,16 @@
 #include "constructed_qp.hpp"
 #include "odilab/controller/qp/solver.hpp"
 
+// glibc's own allocator entry points, which the interposer forwards to: reserved names by
+// definition, declared here because glibc has no header for them.
+// NOLINTBEGIN(bugprone-reserved-identifier)
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
 void* __libc_realloc(void* pointer, std::size_t size);
 void* __libc_memalign(std::size_t alignment, std::size_t size);
 }
+// NOLINTEND(bugprone-reserved-identifier)
 
 namespace {
 std::atomic<bool> counting{false};

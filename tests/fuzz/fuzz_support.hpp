@@ -21,6 +21,8 @@ namespace odilab::fuzz {
 
 /// The fuzzer's bytes as text.
 inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
+  // libFuzzer hands bytes; viewing them as char is allowed aliasing.
+  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast)
   return {reinterpret_cast<const char*>(data), size};
 }
 
@@ -61,6 +63,8 @@ inline const std::filesystem::path& scratch_dir() {
                ("odilab_fuzz_" + std::to_string(::getpid()))) {
       std::filesystem::create_directories(path);
     }
+    Scratch(const Scratch&) = delete;
+    Scratch& operator=(const Scratch&) = delete;
     ~Scratch() {
       std::error_code ec;
       std::filesystem::remove_all(path, ec);

@@ -87,6 +87,7 @@ class Child {
     std::vector<std::string> argv_text = {kOdilab.string()};
     argv_text.insert(argv_text.end(), args.begin(), args.end());
     std::vector<char*> argv;
+    argv.reserve(argv_text.size() + 1);
     for (auto& a : argv_text) {
       argv.push_back(a.data());
     }
@@ -102,6 +103,7 @@ class Child {
       env_text.push_back("PATH=" + path_env);
     }
     std::vector<char*> envp;
+    envp.reserve(env_text.size() + 1);
     for (auto& e : env_text) {
       envp.push_back(e.data());
     }

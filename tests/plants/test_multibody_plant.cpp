@@ -252,7 +252,7 @@ TEST(MultibodyPlantIiwa, PositionServoHoldsAgainstGravityWithItsOwnSaturation) {
 }
 
 TEST(MultibodyPlantIiwa, RejectsBadInputNamingIt) {
-  auto build = [](PlantOptions o) { return [o] { MultibodyPlant p(iiwa14(), o); }; };
+  auto build = [](const PlantOptions& o) { return [o] { MultibodyPlant p(iiwa14(), o); }; };
   PlantOptions o;
   o.dt_s = 0;
   EXPECT_EQ(parameter_of(build(o)), "dt");
@@ -385,6 +385,7 @@ TEST(MultibodyPlantJvrc1, WeldedFeetDoNotMoveWhileTheArmsSwing) {
   MultibodyPlant plant = standing_jvrc1(ContactModel::kWeld);
   const double dt = plant.options().dt_s;
   std::vector<Eigen::Isometry3d> feet0;
+  feet0.reserve(kFeet.size());
   for (const std::string& foot : kFeet) {
     feet0.push_back(plant.frame_pose(plant.frame_index(foot)));
   }

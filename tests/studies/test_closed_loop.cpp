@@ -207,6 +207,7 @@ double sampled_error(double dt) {
 TEST(ClosedLoop, SampledLoopApproachesTheContinuousSolutionAsDtShrinks) {
   const std::vector<double> dts = {0.02, 0.01, 0.005, 0.002, 0.001, 0.0005};
   std::vector<double> errors;
+  errors.reserve(dts.size());
   for (double dt : dts) {
     errors.push_back(sampled_error(dt));
   }

@@ -209,9 +209,9 @@ TEST(SweepCli, ResumeAfterSigintEqualsUninterrupted) {
 }
 
 struct BadConfig {
-  const char* name;
-  const char* text;  ///< nullptr: no file (missing); "" with is_dir: a directory
-  const char* expect;
+  const char* name = nullptr;
+  const char* text = nullptr;  ///< nullptr: no file (missing); "" with is_dir: a directory
+  const char* expect = nullptr;
   bool is_dir = false;
 };
 

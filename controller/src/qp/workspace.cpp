@@ -48,7 +48,7 @@ void Workspace::resize(int n, int n_eq, int n_rows) {
     v->setZero(n);
   }
   s_.setZero(n_rows);
-  kkt_work_.setZero(2 * n);
+  kkt_work_.setZero(2 * Eigen::Index{n});
   active_.assign(n, ConstraintRef{});
   row_side_.assign(n_rows, Side::Inactive);
   bound_side_.assign(n, Side::Inactive);

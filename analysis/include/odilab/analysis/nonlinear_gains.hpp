@@ -17,7 +17,7 @@ namespace odilab::analysis {
 /// continuous at h_d, and gains never become zero or negative (which the raw formula gives
 /// for h >= h_d + 1/phi). phi_p = phi_v = 0 gives the linear gains.
 struct NonlinearGains {
-  Gains base;        ///< Kp, Kv (e.g. from eq. 27)
+  Gains base{};      ///< Kp, Kv (e.g. from eq. 27)
   double phi_p = 0;  ///< spring density [1/m], finite, >= 0
   double phi_v = 0;  ///< damper density [1/m], finite, >= 0
   double h_d = 0;    ///< safety margin where the gains start growing [m], finite, >= 0

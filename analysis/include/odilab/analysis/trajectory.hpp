@@ -72,6 +72,8 @@ class TrajectoryIntegrator {
   explicit TrajectoryIntegrator(const NonlinearGains& gains,
                                 const core::IntegratorSettings& settings = {});
   ~TrajectoryIntegrator();
+  TrajectoryIntegrator(const TrajectoryIntegrator&) = delete;
+  TrajectoryIntegrator& operator=(const TrajectoryIntegrator&) = delete;
   TrajectoryIntegrator(TrajectoryIntegrator&&) noexcept;
   TrajectoryIntegrator& operator=(TrajectoryIntegrator&&) noexcept;
 
