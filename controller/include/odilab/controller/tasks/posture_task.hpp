@@ -10,8 +10,8 @@ namespace odilab::controller {
 class PostureTask final : public Task {
  public:
   /// target: one entry per joint of model.joints() (throws InvalidInput "target" otherwise).
-  PostureTask(const core::RobotModel& model, const Eigen::VectorXd& target,
-              const TaskGains& gains, std::string name = "posture");
+  PostureTask(const core::RobotModel& model, const Eigen::VectorXd& target, const TaskGains& gains,
+              std::string name = "posture");
   int dimension() const noexcept override { return static_cast<int>(target_.size()); }
   void evaluate(const core::RobotModel& model, TaskEvaluation& out) const override;
   void set_target(const Eigen::VectorXd& target);
