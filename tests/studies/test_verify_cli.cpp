@@ -22,7 +22,7 @@ int run(const std::string& arguments) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("odilab_test_verify_" + name);
+  fs::path dir = fs::temp_directory_path() / ("odilab_test_verify_" + name);
   fs::remove_all(dir);
   return dir;
 }
