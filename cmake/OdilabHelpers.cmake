@@ -9,7 +9,9 @@ if(ODILAB_SANITIZE OR ODILAB_FUZZ)
     endif()
     add_compile_options(-fsanitize=fuzzer-no-link)
   endif()
-  add_compile_options(${odilab_sanitizers} -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # -O1 after the build type's -O3: it halves the compile time of the instrumented build and
+  # keeps the stack traces readable (docs/design.md, "Sanitizers").
+  add_compile_options(${odilab_sanitizers} -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1)
   add_link_options(${odilab_sanitizers})
 endif()
 
