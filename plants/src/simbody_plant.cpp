@@ -14,6 +14,7 @@
 #include "odilab/core/error.hpp"
 #include "odilab/core/integrator.hpp"
 #include "odilab/plants/multibody_plant.hpp"
+#include "odilab/plants/servo_reference.hpp"
 #include "simbody_system.hpp"
 
 namespace odilab::plants {
@@ -138,19 +139,32 @@ struct CompliantFoot {
 struct Actuation {
   ServoMode mode = ServoMode::kTorque;
   bool track_velocity = true;
+  ReferenceInterpolation interpolation = ReferenceInterpolation::kCubic;
   std::vector<int> q_index, v_index;  // per joint, into Simbody's q and u
   Eigen::VectorXd kp, kd, effort_limit, damping, friction;
   double friction_velocity = 0.01;
-  Eigen::VectorXd held_tau, held_q, held_v;  // the zero-order-hold command
+  Eigen::VectorXd held_tau, held_q, held_v;  // the command of the tick (q*, v* at its end)
+  Eigen::VectorXd start_q, start_v;          // kCubic: the reference at the tick's start
+  double tick_start = 0;                     // t_k [s]
+  double dt = 0.005;                         // [s]
   ContactParameters contact;
   std::vector<CompliantFoot> feet;
 
-  /// tau_act_j at joint position qj and velocity vj (see the header's equations).
-  double effort(Eigen::Index j, double qj, double vj) const {
+  /// The position reference (q*_j(t), v*_j(t)) of the header's equations.
+  ReferencePoint reference(Eigen::Index j, double t) const {
+    if (interpolation == ReferenceInterpolation::kHold) {
+      return {held_q(j), held_v(j)};
+    }
+    return hermite_reference(start_q(j), start_v(j), held_q(j), held_v(j), dt, t - tick_start);
+  }
+
+  /// tau_act_j at time t, joint position qj and velocity vj (see the header's equations).
+  double effort(Eigen::Index j, double qj, double vj, double t) const {
     double tau = held_tau(j);
     if (mode == ServoMode::kPosition) {
-      const double v_star = track_velocity ? held_v(j) : 0.0;
-      tau = kp(j) * (held_q(j) - qj) + kd(j) * (v_star - vj);
+      const ReferencePoint r = reference(j, t);
+      const double v_star = track_velocity ? r.v : 0.0;
+      tau = kp(j) * (r.q - qj) + kd(j) * (v_star - vj);
     }
     return std::clamp(tau, -effort_limit(j), effort_limit(j));
   }
@@ -203,7 +217,7 @@ class PlantForce : public SimTK::Force::Custom::Implementation {
     for (Eigen::Index j = 0; j < a_.kp.size(); ++j) {
       const int qi = a_.q_index[std::size_t(j)];
       const int vi = a_.v_index[std::size_t(j)];
-      mobility_forces[vi] += a_.effort(j, q[qi], u[vi]) + a_.passive(j, u[vi]);
+      mobility_forces[vi] += a_.effort(j, q[qi], u[vi], s.getTime()) + a_.passive(j, u[vi]);
     }
     for (const CompliantFoot& foot : a_.feet) {
       const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
@@ -241,6 +255,20 @@ std::vector<core::JointInfo> moving_joints(const KinematicTree& tree) {
 
 }  // namespace
 
+std::string_view to_string(ReferenceInterpolation interpolation) {
+  return interpolation == ReferenceInterpolation::kHold ? "hold" : "cubic";
+}
+
+ReferenceInterpolation parse_reference_interpolation(std::string_view text,
+                                                     const std::string& parameter) {
+  for (const auto interpolation : {ReferenceInterpolation::kHold, ReferenceInterpolation::kCubic}) {
+    if (text == to_string(interpolation)) {
+      return interpolation;
+    }
+  }
+  throw core::InvalidInput(parameter, std::string(text), "hold or cubic");
+}
+
 std::string_view to_string(PlantIntegrator integrator) {
   switch (integrator) {
     case PlantIntegrator::kCvodeAdams:
@@ -274,6 +302,13 @@ struct MultibodyPlant::Impl {
 
   int joint_count() const { return static_cast<int>(joints.size()); }
   bool needs_projection() const { return sys->tree.floating_base || !welds.empty(); }
+  /// The right-hand side is continuous at t_k (the cubic position reference) and the
+  /// integrator stands at the plant's state: a SUNDIALS integrator may continue.
+  bool may_continue() const {
+    return primed && actuation.mode == ServoMode::kPosition &&
+           actuation.interpolation == ReferenceInterpolation::kCubic && !needs_projection();
+  }
+  void hold_command_of_tick();
 
   void set_up_actuation();
   void set_up_contacts();
@@ -303,8 +338,10 @@ struct MultibodyPlant::Impl {
   SimTK::State state;  // the current state; also the scratch state of the right-hand side
   std::optional<core::Integrator> integrator;
   std::unique_ptr<SimTK::RungeKuttaMersonIntegrator> rkm;
-  double rkm_next_step = 0;  // RKM's predicted step size, carried over the restarts
-  Eigen::VectorXd y;         // [q; u; z] at the start of a tick
+  double rkm_next_step = 0;        // RKM's predicted step size, carried over the restarts
+  bool primed = false;             // the SUNDIALS integrator's state is the plant's, at t_k
+  bool reference_started = false;  // a tick has run since reset(): start_q/v hold its end
+  Eigen::VectorXd y;               // [q; u; z] at the start of a tick
 
   double t0 = 0;
   long tick = 0;
@@ -340,6 +377,8 @@ void MultibodyPlant::Impl::set_up_actuation() {
   Actuation& a = actuation;
   a.mode = servo.mode;
   a.track_velocity = servo.track_velocity;
+  a.interpolation = servo.interpolation;
+  a.dt = options.dt_s;
   a.kp = per_joint("servo.kp", servo.kp, n, require_gain);
   a.kd = per_joint("servo.kd", servo.kd, n, require_gain);
   a.damping.resize(n);
@@ -360,6 +399,8 @@ void MultibodyPlant::Impl::set_up_actuation() {
   a.held_tau.setZero(n);
   a.held_q.setZero(n);
   a.held_v.setZero(n);
+  a.start_q.setZero(n);
+  a.start_v.setZero(n);
   a.contact = options.contacts;
 }
 
@@ -471,6 +512,8 @@ void MultibodyPlant::Impl::set_state(const Eigen::VectorXd& q_reset,
   total = {};
   message.clear();
   rkm_next_step = 0;
+  primed = false;
+  reference_started = false;
   refresh_outputs();
   hold_current_state();
 }
@@ -488,6 +531,21 @@ void MultibodyPlant::Impl::hold_current_state() {
     actuation.held_q(j) = q(joints[std::size_t(j)].q_index);
     actuation.held_v(j) = v(joints[std::size_t(j)].v_index);
   }
+  actuation.start_q = actuation.held_q;
+  actuation.start_v = actuation.held_v;
+  actuation.tick_start = t0;
+}
+
+// Called with the new command in held_q/held_v: the cubic reference of this tick starts where
+// the last tick's ended (its command), or, on the first tick after reset(), at the command.
+void MultibodyPlant::Impl::hold_command_of_tick() {
+  Actuation& a = actuation;
+  if (!reference_started) {
+    a.start_q = a.held_q;
+    a.start_v = a.held_v;
+  }
+  a.tick_start = t0 + static_cast<double>(tick) * options.dt_s;
+  reference_started = true;
 }
 
 void MultibodyPlant::Impl::refresh_outputs() {
@@ -509,7 +567,9 @@ StepStatus MultibodyPlant::Impl::advance() {
   total.steps += last.steps;
   total.rhs_evals += last.rhs_evals;
   total.failed_steps += last.failed_steps;
+  total.restarts += last.restarts;
   if (status != StepStatus::kOk) {
+    reference_started = false;  // the next tick starts its reference at its command
     return status;
   }
   if (needs_projection()) {
@@ -522,12 +582,15 @@ StepStatus MultibodyPlant::Impl::advance() {
 }
 
 StepStatus MultibodyPlant::Impl::advance_sundials(double t_next) {
-  const SimTK::Vector& state_y = state.getY();
-  for (int i = 0; i < state_y.size(); ++i) {
-    y(i) = state_y[i];
-  }
   const double t_start = state.getTime();
-  integrator->reset(t_start, y);
+  last.restarts = may_continue() ? 0 : 1;
+  if (last.restarts == 1) {
+    const SimTK::Vector& state_y = state.getY();
+    for (int i = 0; i < state_y.size(); ++i) {
+      y(i) = state_y[i];
+    }
+    integrator->reset(t_start, y);
+  }
   const core::IntegratorCounters before = integrator->counters();
   const core::AdvanceStatus status = integrator->advance_to(t_next);
   const core::IntegratorCounters& after = integrator->counters();
@@ -542,9 +605,11 @@ StepStatus MultibodyPlant::Impl::advance_sundials(double t_next) {
   if (status == core::AdvanceStatus::Failure) {
     state.setTime(t_start);
     message = integrator->message();
+    primed = false;
     return StepStatus::kIntegratorFailure;
   }
   state.setTime(t_next);
+  primed = true;
   return StepStatus::kOk;
 }
 
@@ -563,6 +628,7 @@ StepStatus MultibodyPlant::Impl::advance_rkm(double t_next) {
   last.steps = rkm->getNumStepsTaken();
   last.rhs_evals = rkm->getNumRealizations();
   last.failed_steps = rkm->getNumErrorTestFailures() + rkm->getNumConvergenceTestFailures();
+  last.restarts = 1;
   if (rkm->isSimulationOver() || rkm->getTime() != t_next) {
     message = "Simbody Runge-Kutta-Merson stopped at t = " + core::format_number(rkm->getTime());
     return StepStatus::kIntegratorFailure;
@@ -600,8 +666,11 @@ StepStatus MultibodyPlant::step(const Eigen::Ref<const Eigen::VectorXd>& command
   if (a.mode == ServoMode::kTorque) {
     a.held_tau = command;
   } else {
+    a.start_q = a.held_q;
+    a.start_v = a.held_v;
     a.held_q = command;
     a.held_v.setZero();
+    impl_->hold_command_of_tick();
   }
   return impl_->advance();
 }
@@ -614,8 +683,11 @@ StepStatus MultibodyPlant::step(const Eigen::Ref<const Eigen::VectorXd>& q_star,
   }
   require_vector("q_star", q_star, impl_->joint_count());
   require_vector("v_star", v_star, impl_->joint_count());
+  a.start_q = a.held_q;
+  a.start_v = a.held_v;
   a.held_q = q_star;
   a.held_v = v_star;
+  impl_->hold_command_of_tick();
   return impl_->advance();
 }
 
@@ -646,7 +718,7 @@ Eigen::VectorXd MultibodyPlant::actuator_effort() const {
   Eigen::VectorXd tau(p.joint_count());
   for (int j = 0; j < p.joint_count(); ++j) {
     const core::JointInfo& joint = p.joints[std::size_t(j)];
-    tau(j) = p.actuation.effort(j, p.q(joint.q_index), p.v(joint.v_index));
+    tau(j) = p.actuation.effort(j, p.q(joint.q_index), p.v(joint.v_index), time());
   }
   return tau;
 }

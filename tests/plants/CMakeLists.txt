@@ -7,4 +7,5 @@ odilab_add_gtest(test_plants
     test_kinematic_tree.cpp
     test_simbody_robot_model.cpp
     test_multibody_plant.cpp
+    test_servo_reference.cpp
   LIBS odilab::plants)

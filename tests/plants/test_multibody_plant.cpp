@@ -135,6 +135,122 @@ TEST(MultibodyPlantPendulum, JointDampingDecaysAtTheClosedFormRate) {
   EXPECT_NEAR(decay, damping / kPivotInertia, 0.02 * damping / kPivotInertia);
 }
 
+// ---- A slider under the position servo: the servo reference in closed form ----------------
+
+constexpr double kSliderMass = 2;  // kg
+
+std::string slider_urdf() {
+  return R"(<robot name="slider">
+  <link name="rail"/>
+  <joint name="carriage" type="prismatic">
+    <parent link="rail"/><child link="cart"/><axis xyz="1 0 0"/>
+    <limit lower="-10" upper="10" effort="1e6" velocity="100"/>
+  </joint>
+  <link name="cart">
+    <inertial>
+      <mass value="2"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+  </link>
+</robot>)";
+}
+
+struct SliderRun {
+  std::vector<double> t, x, v;  // after each tick
+  PlantCounters counters;
+};
+
+/// The slider (horizontal: no gravity along its axis) tracking a reference double-integrated
+/// from a held acceleration a, as the studies send it: tick k commands q*_k+1 = a t_k+1^2 / 2,
+/// v*_k+1 = a t_k+1. Critically damped 5 Hz servo.
+SliderRun slider_run(ReferenceInterpolation interpolation, PlantIntegrator integrator, double a,
+                     int ticks) {
+  const double w = 2 * kPi * 5;
+  PlantOptions options;
+  options.integrator = integrator;
+  options.rtol = 1e-11;
+  options.atol = 1e-13;
+  options.servo.mode = ServoMode::kPosition;
+  options.servo.kp = Eigen::VectorXd::Constant(1, kSliderMass * w * w);
+  options.servo.kd = Eigen::VectorXd::Constant(1, 2 * kSliderMass * w);
+  options.servo.interpolation = interpolation;
+  MultibodyPlant plant(make_kinematic_tree(parse_urdf(slider_urdf()), false), options);
+  plant.reset(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1));
+  SliderRun run;
+  for (int k = 0; k < ticks; ++k) {
+    const double t_next = plant.time() + options.dt_s;
+    EXPECT_EQ(plant.step(Eigen::VectorXd::Constant(1, 0.5 * a * t_next * t_next),
+                         Eigen::VectorXd::Constant(1, a * t_next)),
+              StepStatus::kOk)
+        << plant.message();
+    run.t.push_back(plant.time());
+    run.x.push_back(plant.q()(0));
+    run.v.push_back(plant.v()(0));
+  }
+  run.counters = plant.total_counters();
+  return run;
+}
+
+/// Largest |x - x_exact| from the second tick on, x_exact the closed form of the servo
+/// following q*(t) = a t^2 / 2 exactly (which the cubic reference is from tick 1 on): the
+/// tracking error e = q* - x obeys m e'' + kd e' + kp e = m a, critically damped at w, so
+/// e = e_ss + (c1 + c2 s) exp(-w s), s = t - t_1, e_ss = m a / kp = a / w^2, from the state at t_1.
+double slider_error_to_closed_form(const SliderRun& run, double a) {
+  const double w = 2 * kPi * 5;
+  const double t1 = run.t[0];
+  const double e_ss = a / (w * w);
+  const double c1 = 0.5 * a * t1 * t1 - run.x[0] - e_ss;
+  const double c2 = (a * t1 - run.v[0]) + w * c1;
+  double worst = 0;
+  for (std::size_t k = 1; k < run.t.size(); ++k) {
+    const double s = run.t[k] - t1;
+    const double e = e_ss + (c1 + c2 * s) * std::exp(-w * s);
+    worst = std::max(worst, std::abs(run.x[k] - (0.5 * a * run.t[k] * run.t[k] - e)));
+  }
+  return worst;
+}
+
+TEST(MultibodyPlantSlider, CubicReferenceIsTheDoubleIntegralOfTheHeldAcceleration) {
+  const double a = 2.0;  // m/s^2
+  for (const auto integrator :
+       {PlantIntegrator::kCvodeAdams, PlantIntegrator::kCvodeBdf, PlantIntegrator::kArkodeErk,
+        PlantIntegrator::kSimbodyRungeKuttaMerson}) {
+    const SliderRun run = slider_run(ReferenceInterpolation::kCubic, integrator, a, 200);
+    EXPECT_GT(run.x.back(), 0.9);  // 1 s at 2 m/s^2: it travels about 1 m
+    EXPECT_LT(slider_error_to_closed_form(run, a), 1e-8) << to_string(integrator);
+  }
+  // The held reference leads the curve by up to one tick (v dt / 2 on average, ~5 mm here):
+  // the closed form does not describe it, which shows that the check above can fail.
+  const SliderRun held =
+      slider_run(ReferenceInterpolation::kHold, PlantIntegrator::kCvodeAdams, a, 200);
+  EXPECT_GT(slider_error_to_closed_form(held, a), 1e-3);
+}
+
+TEST(MultibodyPlantSlider, SundialsContinuesOverTheCubicReferenceAndRestartsOverAHeldOne) {
+  const int ticks = 200;
+  for (const auto integrator :
+       {PlantIntegrator::kCvodeAdams, PlantIntegrator::kCvodeBdf, PlantIntegrator::kArkodeErk}) {
+    // Only the first tick after reset() restarts (its reference is the command, held).
+    EXPECT_EQ(slider_run(ReferenceInterpolation::kCubic, integrator, 2.0, ticks).counters.restarts,
+              1)
+        << to_string(integrator);
+    EXPECT_EQ(slider_run(ReferenceInterpolation::kHold, integrator, 2.0, ticks).counters.restarts,
+              ticks)
+        << to_string(integrator);
+  }
+  EXPECT_EQ(slider_run(ReferenceInterpolation::kCubic, PlantIntegrator::kSimbodyRungeKuttaMerson,
+                       2.0, ticks)
+                .counters.restarts,
+            ticks);
+}
+
+TEST(MultibodyPlantSlider, ReferenceInterpolationNamesRoundTrip) {
+  for (const auto i : {ReferenceInterpolation::kHold, ReferenceInterpolation::kCubic}) {
+    EXPECT_EQ(parse_reference_interpolation(to_string(i)), i);
+  }
+  EXPECT_EQ(parameter_of([] { (void)parse_reference_interpolation("linear"); }),
+            "servo_interpolation");
+}
+
 // ---- iiwa14 ----------------------------------------------------------------------------------
 
 TEST(MultibodyPlantIiwa, PassiveEnergyIsConservedWithoutDamping) {
@@ -170,12 +286,14 @@ TEST(MultibodyPlantIiwa, DampingOnlyRemovesEnergy) {
 }
 
 /// Joint trajectories of the iiwa under a PD servo tracking a slow sine, one column per tick.
-Eigen::MatrixXd servo_run(PlantIntegrator integrator, double rtol, int ticks) {
+Eigen::MatrixXd servo_run(PlantIntegrator integrator, double rtol, int ticks,
+                          ReferenceInterpolation interpolation) {
   PlantOptions options;
   options.integrator = integrator;
   options.rtol = rtol;
   options.atol = rtol * 1e-2;
   options.servo = servo_for(iiwa14(), iiwa_q0(), 3.0);
+  options.servo.interpolation = interpolation;
   MultibodyPlant plant(iiwa14(), options);
   plant.reset(iiwa_q0(), Eigen::VectorXd::Zero(7));
   Eigen::MatrixXd q(7, ticks);
@@ -196,14 +314,17 @@ Eigen::MatrixXd servo_run(PlantIntegrator integrator, double rtol, int ticks) {
 
 TEST(MultibodyPlantIiwa, SundialsAgreesWithRungeKuttaMersonUnderAPdServo) {
   const int ticks = 400;  // 2 s at 200 Hz
-  const Eigen::MatrixXd reference =
-      servo_run(PlantIntegrator::kSimbodyRungeKuttaMerson, 1e-9, ticks);
-  EXPECT_GT((reference.col(ticks - 1) - reference.col(0)).norm(), 0.1);  // it moves
-  for (const auto& [integrator, rtol] : {std::pair{PlantIntegrator::kArkodeErk, 1e-7},
-                                         std::pair{PlantIntegrator::kCvodeAdams, 1e-10},
-                                         std::pair{PlantIntegrator::kCvodeBdf, 1e-9}}) {
-    const double error = (servo_run(integrator, rtol, ticks) - reference).cwiseAbs().maxCoeff();
-    EXPECT_LT(error, 1e-7) << to_string(integrator);
+  for (const auto interpolation : {ReferenceInterpolation::kHold, ReferenceInterpolation::kCubic}) {
+    const Eigen::MatrixXd reference =
+        servo_run(PlantIntegrator::kSimbodyRungeKuttaMerson, 1e-9, ticks, interpolation);
+    EXPECT_GT((reference.col(ticks - 1) - reference.col(0)).norm(), 0.1);  // it moves
+    for (const auto& [integrator, rtol] : {std::pair{PlantIntegrator::kArkodeErk, 1e-7},
+                                           std::pair{PlantIntegrator::kCvodeAdams, 1e-10},
+                                           std::pair{PlantIntegrator::kCvodeBdf, 1e-9}}) {
+      const double error =
+          (servo_run(integrator, rtol, ticks, interpolation) - reference).cwiseAbs().maxCoeff();
+      EXPECT_LT(error, 1e-7) << to_string(integrator) << ", " << to_string(interpolation);
+    }
   }
 }
 

@@ -5,18 +5,23 @@
 /// layer, stepped tick by tick under a zero-order-hold command.
 ///
 /// Tick k covers [t_k, t_{k+1}] with t_k = t_0 + k dt (computed from the integer k, never by
-/// accumulating dt). step() holds the command constant over the tick, restarts the integrator
-/// at t_k (the right-hand side jumps with the command) and integrates to exactly t_{k+1}. With
-/// a floating base or welded feet the state is then projected onto the constraints (unit base
-/// quaternion, feet on their welds) with Simbody's System::project().
+/// accumulating dt). step() holds the command over the tick and integrates to exactly t_{k+1}.
+/// Where the right-hand side jumps at t_k (a torque command, a held position reference), the
+/// integrator restarts at t_k; with the cubic position reference, which is continuous in value
+/// and rate across ticks, a SUNDIALS integrator continues instead (keeping its order and step
+/// size), except on the first tick after reset() or a failure. With a floating base or welded
+/// feet the state is then projected onto the constraints (unit base quaternion, feet on their
+/// welds) with Simbody's System::project(), and the integrator restarts every tick.
 ///
 /// Equations of motion (Simbody, RobotModel's conventions for q, v, gravity):
 ///   M(q) vdot + N(q, v) = S' (tau_act + tau_passive) + sum_i J_i' f_i,
 /// with, per joint j (of the n = joints().size() moving joints, in coordinate order):
 /// * torque servo:   tau_act_j = sat_j(tau_cmd_j),
-/// * position servo: tau_act_j = sat_j(kp_j (q*_j - q_j) + kd_j (v*_j - v_j)) (v*_j = 0 when
-///   velocity tracking is off), evaluated in continuous time, as a servo whose inner loop runs
-///   much faster than the control rate (a position-controlled humanoid's joint servo),
+/// * position servo: tau_act_j = sat_j(kp_j (q*_j(t) - q_j) + kd_j (v*_j(t) - v_j)) (v*_j = 0
+///   when velocity tracking is off), evaluated in continuous time, as a servo whose inner loop
+///   runs much faster than the control rate (a position-controlled humanoid's joint servo); the
+///   reference q*(t), v*(t) inside the tick follows ServoParameters::interpolation (held, or the
+///   cubic Hermite curve of servo_reference.hpp from the previous tick's (q*, v*) to this one's),
 /// * sat_j(x) = min(max(x, -e_j), e_j), e_j the effort limit (ServoParameters::effort_limit),
 /// * tau_passive_j = -b_j v_j - c_j tanh(v_j / v_s): viscous damping b_j and Coulomb friction c_j
 ///   from the URDF <dynamics> tag, the friction smoothed with the regularisation velocity v_s
@@ -46,6 +51,26 @@ enum class ServoMode {
   kPosition,  ///< the command is q* (and optionally v*), tracked by a stiff PD servo
 };
 
+/// How the position servo's reference moves inside a tick [t_k, t_{k+1}].
+enum class ReferenceInterpolation {
+  /// q*, v* of step() held over the whole tick (a zero-order hold): the reference, and the
+  /// servo torque with it, jumps at every tick.
+  kHold,
+  /// The cubic Hermite curve from the previous tick's (q*, v*) at t_k to step()'s (q*, v*) at
+  /// t_{k+1} (servo_reference.hpp), and v*(t) its rate: continuous q* and v* across ticks, as
+  /// a servo that interpolates its set-points. For a reference double-integrated from a held
+  /// acceleration a (q*_k+1 = q*_k + dt v*_k + dt^2/2 a, v*_k+1 = v*_k + dt a) it is exactly
+  /// q*_k + v*_k s + a s^2 / 2, the continuous-time meaning of that integration. On the first
+  /// tick after reset() the reference is step()'s (q*, v*), held.
+  kCubic,
+};
+
+/// "hold" or "cubic".
+std::string_view to_string(ReferenceInterpolation interpolation);
+/// Parses the names of to_string(); throws core::InvalidInput naming `parameter` otherwise.
+ReferenceInterpolation parse_reference_interpolation(
+    std::string_view text, const std::string& parameter = "servo_interpolation");
+
 /// Integration method of the plant.
 enum class PlantIntegrator {
   kCvodeAdams,               ///< CVODE Adams-Moulton, fixed-point iteration (non-stiff)
@@ -72,6 +97,10 @@ struct ServoParameters {
   Eigen::VectorXd effort_limit;
   /// Position mode: track the v* of step(q*, v*) (true) or damp towards v* = 0 (false).
   bool track_velocity = true;
+  /// Position mode: the reference inside a tick. kCubic by default: it is the exact
+  /// continuous-time reference of a double-integrated acceleration, and spares the integrator
+  /// a restart per tick (docs/plants.md, "Servo reference").
+  ReferenceInterpolation interpolation = ReferenceInterpolation::kCubic;
 };
 
 /// How the feet touch the ground.
@@ -102,15 +131,16 @@ struct ContactParameters {
 struct PlantOptions {
   double dt_s = 0.005;  ///< control period (one tick) [s], finite, > 0
   /// Integration method. Default chosen by bench_plant_stepping (iiwa14, 5 Hz PD servo, equal
-  /// joint-angle accuracy ~1e-7 rad): CVODE Adams was the fastest SUNDIALS method, about as
-  /// fast as Simbody's RKM; ARKODE's ERK, although one-step, needed ~3x its steps per tick.
+  /// joint-angle accuracy ~1e-7 rad): CVODE Adams took half of Simbody RKM's time with the
+  /// cubic reference and as long with the held one; BDF is faster still over the cubic
+  /// reference but the slowest wherever the integrator restarts every tick (docs/plants.md).
   PlantIntegrator integrator = PlantIntegrator::kCvodeAdams;
   double rtol = 1e-8;   ///< relative tolerance (> 0); Simbody RKM: its accuracy
   double atol = 1e-10;  ///< absolute tolerance on every state entry (> 0); not used by RKM
   /// Largest internal step [s], >= 0; 0: none. SUNDIALS methods only.
   double max_step_s = 0;
-  /// First internal step of every tick [s], >= 0; 0: the solver's estimate at each restart.
-  /// SUNDIALS methods only (RKM starts each tick with the step it predicted at the last one).
+  /// First internal step after each restart [s], >= 0; 0: the solver's estimate. SUNDIALS
+  /// methods only (RKM starts each tick with the step it predicted at the last one).
   double initial_step_s = 0;
   /// Accuracy of the projection onto the constraints after each tick (> 0); Simbody RKM: its
   /// constraint tolerance.
@@ -128,6 +158,9 @@ struct PlantCounters {
   long steps = 0;         ///< accepted internal steps
   long rhs_evals = 0;     ///< right-hand-side evaluations (Simbody RKM: realizations)
   long failed_steps = 0;  ///< error-test and convergence failures
+  /// Ticks that restarted the integrator at t_k (Simbody RKM: every tick; SUNDIALS: every tick
+  /// but those that continue over a continuous cubic reference).
+  long restarts = 0;
 };
 
 /// How a tick ended.
