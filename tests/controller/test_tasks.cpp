@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <numbers>
 #include <random>
 
 #include "controller_support.hpp"
@@ -84,6 +85,42 @@ TEST_F(TaskDerivatives, PostureTask) {
   const TaskEvaluation e = evaluate(task, path, 0.0);
   EXPECT_LT((e.error - (target - path.q0)).norm(), 1e-15);
   EXPECT_TRUE(e.jacobian.isIdentity());
+}
+
+// A continuous joint turns the short way: from q = 3 rad to the target -3 rad the error is
+// 2 pi - 6 = +0.283 rad, not -6 rad; a revolute joint's error is not wrapped.
+TEST(PostureTask, ContinuousJointErrorIsWrappedIntoMinusPiPi) {
+  const plants::KinematicTree tree = plants::make_kinematic_tree(plants::parse_urdf(R"(
+<robot name="wheel_arm">
+  <link name="base"/>
+  <joint name="wheel" type="continuous">
+    <parent link="base"/><child link="disc"/><axis xyz="0 0 1"/>
+  </joint>
+  <link name="disc">
+    <inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="hinge" type="revolute">
+    <parent link="disc"/><child link="bar"/><origin xyz="0.1 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-4" upper="4" effort="10" velocity="1"/>
+  </joint>
+  <link name="bar">
+    <inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+</robot>)"),
+                                                                 false);
+  plants::SimbodyRobotModel model(tree);
+  ASSERT_EQ(model.joints()[0].type, core::JointType::kContinuous);
+  const PostureTask task(model, Eigen::Vector2d(-3.0, -3.0), TaskGains{});
+  model.set_state(Eigen::Vector2d(3.0, 3.0), Eigen::Vector2d::Zero());
+  TaskEvaluation e;
+  e.resize(task.dimension(), model.nv());
+  task.evaluate(model, e);
+  EXPECT_NEAR(e.error(0), 2 * std::numbers::pi - 6.0, 1e-15);
+  EXPECT_EQ(e.error(1), -6.0);
+  // Within half a turn nothing changes.
+  model.set_state(Eigen::Vector2d(-2.0, -2.0), Eigen::Vector2d::Zero());
+  task.evaluate(model, e);
+  EXPECT_NEAR(e.error(0), -1.0, 1e-15);
 }
 
 TEST_F(TaskDerivatives, FramePositionTaskWithAnOffset) {

@@ -2,6 +2,8 @@
 
 #include "odilab/core/error.hpp"
 
+#include <cmath>
+#include <numbers>
 #include <string>
 
 namespace odilab::controller {
@@ -12,6 +14,7 @@ PostureTask::PostureTask(const core::RobotModel& model, const Eigen::VectorXd& t
   for (const core::JointInfo& joint : model.joints()) {
     q_index_.push_back(joint.q_index);
     v_index_.push_back(joint.v_index);
+    continuous_.push_back(joint.type == core::JointType::kContinuous);
   }
   set_target(target);
 }
@@ -35,7 +38,9 @@ void PostureTask::evaluate(const core::RobotModel& model, TaskEvaluation& out) c
   for (std::size_t i = 0; i < q_index_.size(); ++i) {
     const auto row = static_cast<Eigen::Index>(i);
     out.jacobian(row, v_index_[i]) = 1.0;
-    out.error(row) = target_(row) - q(q_index_[i]);
+    const double e = target_(row) - q(q_index_[i]);
+    // A continuous joint turns the short way: its error wrapped into [-pi, pi].
+    out.error(row) = continuous_[i] ? std::remainder(e, 2 * std::numbers::pi) : e;
     out.velocity(row) = v(v_index_[i]);
   }
 }

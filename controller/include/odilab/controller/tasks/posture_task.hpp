@@ -1,9 +1,12 @@
 #pragma once
 
 /// @file
-/// Joint posture task: e = q* - q on the moving joints (floating base excluded).
+/// Joint posture task: e = q* - q on the moving joints (floating base excluded); for a
+/// continuous joint e is wrapped into [-pi, pi] (the joint turns the short way).
 
 #include "odilab/controller/task.hpp"
+
+#include <vector>
 
 namespace odilab::controller {
 
@@ -20,6 +23,7 @@ class PostureTask final : public Task {
  private:
   Eigen::VectorXd target_;
   std::vector<int> q_index_, v_index_;
+  std::vector<bool> continuous_;
 };
 
 }  // namespace odilab::controller
