@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -74,7 +76,16 @@ ResultsFolder read_results_folder(const fs::path& dir, const std::string& parame
   ResultsFolder folder;
   folder.dir = dir;
   {
+    errno = 0;
     std::ifstream in(run_path, std::ios::binary);
+    if (!in) {
+      // It is a regular file, so the open failed on permissions (or an I/O error).
+      const int error = errno;
+      throw core::InvalidInput(
+          parameter, fmt::format("'{}'", dir.string()),
+          fmt::format("a results folder whose run.json can be read ({} cannot be read: {})",
+                      run_path.string(), error != 0 ? std::strerror(error) : "the open failed"));
+    }
     std::ostringstream text;
     text << in.rdbuf();
     folder.run_json = text.str();

@@ -13,13 +13,16 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <utility>
 
 #include "odilab/core/error.hpp"
@@ -563,9 +566,18 @@ RobotDescription parse_urdf(std::string_view xml, std::string_view origin) {
 }
 
 RobotDescription load_urdf(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!std::filesystem::is_regular_file(file) || !in) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
     throw core::InvalidInput("urdf", file.string(), "an existing, readable URDF file");
+  }
+  errno = 0;
+  std::ifstream in(file);
+  if (!in) {
+    // It exists, so the open failed on permissions (or an I/O error): say so, with the reason.
+    const int error = errno;
+    throw core::InvalidInput("urdf", file.string(),
+                             fmt::format("a readable URDF file (this one cannot be read: {})",
+                                         error != 0 ? std::strerror(error) : "the open failed"));
   }
   std::ostringstream text;
   text << in.rdbuf();

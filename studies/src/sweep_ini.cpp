@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <boost/program_options.hpp>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -143,9 +145,14 @@ IniDocument read_ini_file(const fs::path& path, const std::vector<IniSection>& s
   IniDocument doc;
   doc.path = path;
   {
+    errno = 0;
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-      throw core::InvalidInput(parameter, path.string(), "a readable INI file");
+      // It exists and is no folder, so the open failed on permissions (or an I/O error).
+      const int error = errno;
+      throw core::InvalidInput(parameter, path.string(),
+                               fmt::format("a readable INI file (this one cannot be read: {})",
+                                           error != 0 ? std::strerror(error) : "the open failed"));
     }
     std::ostringstream text;
     text << in.rdbuf();

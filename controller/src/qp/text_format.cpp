@@ -1,13 +1,17 @@
 #include "odilab/controller/qp/text_format.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <istream>
 #include <limits>
 #include <ostream>
 #include <sstream>
+#include <system_error>
 #include <vector>
 
 #include <fmt/format.h>
@@ -203,9 +207,21 @@ TextProblem read_text_problem(std::istream& in, const std::string& source) {
 }
 
 TextProblem read_text_problem_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw core::InvalidInput("FILE", path, "an existing, readable QP text file (no such file)");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw core::InvalidInput("FILE", path, "a QP text file, not a directory");
+  }
+  errno = 0;
   std::ifstream in(path);
   if (!in) {
-    throw core::InvalidInput("FILE", path, "a readable QP text file");
+    // It exists and is no folder, so the open failed on permissions (or an I/O error).
+    const int error = errno;
+    throw core::InvalidInput("FILE", path,
+                             fmt::format("a readable QP text file (this one cannot be read: {})",
+                                         error != 0 ? std::strerror(error) : "the open failed"));
   }
   return read_text_problem(in, path);
 }
