@@ -5,4 +5,5 @@ odilab_add_gtest(test_core
     test_writers.cpp
     test_parallel.cpp
     test_integrator.cpp
+    test_progress.cpp
   LIBS odilab::core fmt::fmt)

@@ -19,7 +19,12 @@ enum class ProgressMode { Auto, Always, Never };
 ProgressMode parse_progress_mode(const std::string& text,
                                  const std::string& parameter = "progress");
 
-/// `label [#####.....] 42% 4200/10000 1.2e+04/s 0:05 left`, redrawn at most every 200 ms.
+/// `label [#####.....]  42% 4200/10000 1.2e+04/s 0:05 left`, redrawn at most every 200 ms.
+/// Each draw starts with '\r' (it overwrites the previous one): the label, a bar of 30 cells
+/// ('#' for the fraction done, rounded down, then '.'), the percentage right-aligned in 3
+/// columns, done/total (done capped at total), the rate in items per second (3 significant
+/// digits) and M:SS of time left, then 3 spaces; the final draw (finish()) shows M:SS elapsed
+/// instead and ends the line: `... 0:07 elapsed\n`. An empty job (total 0) is complete.
 /// advance() may be called from any thread; drawing never blocks a worker (try-lock).
 class ProgressBar {
  public:
