@@ -46,11 +46,15 @@ std::string shell_quote(const std::string& s) {
 
 }  // namespace
 
-RunResult run_odilab(const std::vector<std::string>& args, const fs::path& cwd) {
+RunResult run_odilab(const std::vector<std::string>& args, const fs::path& cwd,
+                     const std::vector<std::string>& wrapper) {
   const TempDir capture;
   // Appended piece by piece (GCC 12 warns falsely on "literal" + std::string&&).
   std::string command = "cd ";
   command.append(shell_quote(cwd.string())).append(" && ");
+  for (const auto& w : wrapper) {
+    command.append(shell_quote(w)).append(" ");
+  }
   command.append(shell_quote(odilab_binary().string()));
   for (const auto& a : args) {
     command.append(" ").append(shell_quote(a));

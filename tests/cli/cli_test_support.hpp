@@ -40,8 +40,10 @@ struct RunResult {
 };
 
 /// Runs `odilab ARGS...` with `cwd` as working folder (stdout and stderr captured in files
-/// outside `cwd`).
-RunResult run_odilab(const std::vector<std::string>& args, const fs::path& cwd);
+/// outside `cwd`). The words of `wrapper`, if any, come before the executable: a command that
+/// runs it, e.g. {"setpriv", "--reuid=65534", ...} to run it as another user.
+RunResult run_odilab(const std::vector<std::string>& args, const fs::path& cwd,
+                     const std::vector<std::string>& wrapper = {});
 
 /// Whole file as text; empty if it cannot be read.
 std::string read_text(const fs::path& path);
