@@ -92,6 +92,7 @@ plants::ServoParameters servo_of(const StudyConfig& c, const plants::KinematicTr
   plants::ServoParameters servo;
   servo.mode = c.servo;
   servo.track_velocity = true;
+  servo.interpolation = c.servo_interpolation;
   if (c.servo == plants::ServoMode::kPosition) {
     plants::SimbodyRobotModel model(tree);
     model.set_state(q0, Eigen::VectorXd::Zero(model.nv()));

@@ -304,6 +304,12 @@ const std::vector<Parameter>& parameter_table() {
        [](const StudyConfig& c) {
          core::require_in_range("servo_bandwidth_hz", c.servo_bandwidth_hz, 0.1, 1000.0);
        }},
+      {"servo_interpolation", "plant",
+       [](StudyConfig& c, std::string_view n, std::string_view t) {
+         c.servo_interpolation = plants::parse_reference_interpolation(t, std::string(n));
+       },
+       [](const StudyConfig& c) { return std::string(plants::to_string(c.servo_interpolation)); },
+       [](const StudyConfig&) {}},
       {"integrator", "plant",
        [](StudyConfig& c, std::string_view n, std::string_view t) {
          c.integrator = plants::parse_plant_integrator(t, std::string(n));

@@ -90,10 +90,14 @@ struct StudyConfig {
   /// "servo_bandwidth_hz" [Hz], > 0: position-servo gains kp_j = M_jj w^2, kd_j = 2 M_jj w
   /// (w = 2 pi f, M at q0) for a critically damped joint seen alone.
   double servo_bandwidth_hz = 25;
+  /// "servo_interpolation": cubic (the servo follows the Hermite curve between consecutive
+  /// q*, v*: the exact double integral of the QP's held vdot) | hold (q*, v* held per tick).
+  plants::ReferenceInterpolation servo_interpolation = plants::ReferenceInterpolation::kCubic;
   plants::PlantIntegrator integrator = plants::PlantIntegrator::kCvodeAdams;  ///< "integrator"
   double rtol = 1e-4;  ///< "rtol" plant integration, in [1e-12, 1e-2]
   double atol = 1e-6;  ///< "atol" plant integration [rad, rad/s], in [1e-14, 1e-2]
-  /// "initial_step" first internal step of every tick [s], >= 0; 0: the solver's estimate.
+  /// "initial_step" first internal step after each restart of the plant's integrator [s],
+  /// >= 0; 0: the solver's estimate.
   double initial_step = 0;
   /// "effort_scale" (0, 1]: the URDF effort limits times it, in the plant (saturation) and the
   /// controller (eq. 3).
