@@ -109,6 +109,8 @@ class TaskSpaceController {
   /// "max_dumps") when out of range.
   TaskSpaceController(core::RobotModel& model, const ControllerSettings& settings);
   ~TaskSpaceController();
+  TaskSpaceController(const TaskSpaceController&) = delete;
+  TaskSpaceController& operator=(const TaskSpaceController&) = delete;
   TaskSpaceController(TaskSpaceController&&) noexcept;
   TaskSpaceController& operator=(TaskSpaceController&&) noexcept;
 

@@ -38,6 +38,8 @@ class CollisionConstraint final : public Constraint {
                       const core::CollisionShape& obstacle, BoundFunction delta_min,
                       std::string name, const MeshResolver& mesh_resolver = {});
   ~CollisionConstraint() override;
+  CollisionConstraint(const CollisionConstraint&) = delete;
+  CollisionConstraint& operator=(const CollisionConstraint&) = delete;
 
   RowKind kind() const noexcept override { return RowKind::kPosition; }
   int size() const noexcept override;

@@ -30,6 +30,8 @@ class RelativeVelocityConstraint final : public Constraint {
                              const core::CollisionShape& obstacle, BoundFunction bound,
                              std::string name, const MeshResolver& mesh_resolver = {});
   ~RelativeVelocityConstraint() override;
+  RelativeVelocityConstraint(const RelativeVelocityConstraint&) = delete;
+  RelativeVelocityConstraint& operator=(const RelativeVelocityConstraint&) = delete;
 
   RowKind kind() const noexcept override { return RowKind::kVelocity; }
   int size() const noexcept override;
