@@ -77,7 +77,10 @@ TEST(StudyConfig, BadValuesNameTheParameterAndChangeNothing) {
                                                                 {"fallback_decay", "1.1"},
                                                                 {"ee_frame", "a b"},
                                                                 {"qp_max_iterations", "0"}};
-  for (const auto& [name, value] : bad) {
+  for (const auto& entry : bad) {
+    // Named references, not a structured binding: clang 14 cannot capture bindings in lambdas.
+    const std::string& name = entry.first;
+    const std::string& value = entry.second;
     EXPECT_EQ(parameter_of([&] { c.set(name, value); }), name) << name << " = " << value;
   }
   EXPECT_EQ(c.get("xi"), before);
