@@ -66,7 +66,7 @@ std::string chain_urdf(int joints) {
   for (int i = 0; i < joints; ++i) {
     xml << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\"l" << i
         << "\"/><child link=\"l" << i + 1
-        << "\"/><origin xyz=\"0 0 0.01\"/><limit effort=\"1\" velocity=\"1\"/></joint>";
+        << R"("/><origin xyz="0 0 0.01"/><limit effort="1" velocity="1"/></joint>)";
   }
   xml << "</robot>";
   return xml.str();
