@@ -592,7 +592,7 @@ fs::path robot_urdf(std::string_view robot, const std::string& parameter) {
     if (fs::is_regular_file(relative, ec)) {
       return relative;
     }
-    const fs::path source = fs::path(ODILAB_STUDIES_SOURCE_DIR) / relative;
+    fs::path source = fs::path(ODILAB_STUDIES_SOURCE_DIR) / relative;
     if (!std::string_view(ODILAB_STUDIES_SOURCE_DIR).empty() && fs::is_regular_file(source, ec)) {
       return source;
     }
@@ -607,7 +607,7 @@ fs::path robot_urdf(std::string_view robot, const std::string& parameter) {
   if (robot == "iiwa14") {
     return preset("../shared/robots/iiwa14/iiwa14_spheres_collision.urdf");
   }
-  const fs::path path(robot);
+  fs::path path(robot);
   if (!fs::is_regular_file(path, ec)) {
     throw core::InvalidInput(parameter, std::string(robot),
                              "arm7, iiwa14 or the path of an existing URDF file");

@@ -51,7 +51,7 @@ std::vector<BadCase> read_cases() {
 
 /// Writes (once) a serial chain of `links` links, `folder/chainN.urdf`, and returns its path.
 fs::path write_chain_urdf(const fs::path& folder, int links) {
-  const fs::path file = folder / ("chain" + std::to_string(links) + ".urdf");
+  fs::path file = folder / ("chain" + std::to_string(links) + ".urdf");
   if (!fs::exists(file)) {
     std::ofstream out(file);
     out << "<robot name=\"chain\">\n";

@@ -483,7 +483,7 @@ struct InfeasibleSetup {
 };
 
 std::filesystem::path fresh_folder(const std::string& name) {
-  const std::filesystem::path folder =
+  std::filesystem::path folder =
       std::filesystem::path(ODILAB_BINARY_DIR) / "test_output" / "controller" / name;
   std::filesystem::remove_all(folder);
   return folder;
