@@ -56,11 +56,11 @@ fs::path write_chain_urdf(const fs::path& folder, int links) {
     std::ofstream out(file);
     out << "<robot name=\"chain\">\n";
     for (int i = 0; i < links; ++i) {
-      out << "<link name=\"l" << i << "\"><inertial><mass value=\"0.1\"/><inertia ixx=\"1e-4\" "
+      out << "<link name=\"l" << i << R"("><inertial><mass value="0.1"/><inertia ixx="1e-4" )"
           << "iyy=\"1e-4\" izz=\"1e-4\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n";
     }
     for (int i = 0; i + 1 < links; ++i) {
-      out << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\"l" << i
+      out << "<joint name=\"j" << i << R"(" type="revolute"><parent link="l)" << i
           << "\"/><child link=\"l" << i + 1 << "\"/><limit effort=\"1\" velocity=\"1\"/></joint>\n";
     }
     out << "</robot>\n";
