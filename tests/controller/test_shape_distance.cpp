@@ -1124,7 +1124,10 @@ TEST(ShapeDistanceInput, DegenerateShapesNameTheCollisionShape) {
       {mesh("R_KNEE_S", Isometry3d::Identity(), Vector3d(1, 0, 1)), "mesh scale"},
       {mesh("R_KNEE_S"), "mesh resolver"},
   };
-  for (const auto& [shape, what] : cases) {
+  for (const auto& entry : cases) {
+    // Named references, not a structured binding: clang 14 cannot capture bindings in lambdas.
+    const CollisionShape& shape = entry.first;
+    const std::string& what = entry.second;
     const std::string m = message_of([&] { CollisionGeometry g(shape); });
     EXPECT_THAT(m, testing::HasSubstr("collision shape")) << what;
     EXPECT_THAT(m, testing::HasSubstr(what));
