@@ -137,8 +137,7 @@ int run_study(const Args& args) {
       axes.push_back(studies::parse_compare_axis(text, "--compare"));
     }
   }
-  const std::vector<studies::StudyCase> cases =
-      studies::expand_cases(base, axes, axes.empty() ? "--compare" : "--compare");
+  const std::vector<studies::StudyCase> cases = studies::expand_cases(base, axes, "--compare");
   const core::ProgressMode progress =
       core::parse_progress_mode(vm["progress"].as<std::string>(), "--progress");
   const long stop_after = integer_or(vm, "stop-after", 0, 1, std::numeric_limits<long>::max());
