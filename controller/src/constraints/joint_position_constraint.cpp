@@ -73,8 +73,8 @@ JointPositionConstraint::JointPositionConstraint(const core::RobotModel& model, 
   }
 }
 
-void JointPositionConstraint::set_bounds(std::string_view joint, BoundFunction lower,
-                                         BoundFunction upper) {
+void JointPositionConstraint::set_bounds(std::string_view joint, const BoundFunction& lower,
+                                         const BoundFunction& upper) {
   bool found = false;
   for (const Row& row : rows_) {
     if (row.joint == joint) {

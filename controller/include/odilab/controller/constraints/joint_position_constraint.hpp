@@ -23,7 +23,7 @@ class JointPositionConstraint final : public Constraint {
   /// Time-varying bounds of one joint (replaces the fixed ones): `lower` gives q_min(t), `upper`
   /// q_max(t) with their rates (the upper row's bound is their negative). InvalidInput "joint"
   /// when the joint has no rows, "lower" or "upper" for an empty function its rows need.
-  void set_bounds(std::string_view joint, BoundFunction lower, BoundFunction upper);
+  void set_bounds(std::string_view joint, const BoundFunction& lower, const BoundFunction& upper);
 
   RowKind kind() const noexcept override { return RowKind::kPosition; }
   int size() const noexcept override { return static_cast<int>(rows_.size()); }
