@@ -50,8 +50,8 @@ void ContactSet::add(const core::RobotModel& model, const Contact& contact) {
 }
 
 void ContactSet::resize(int nv) {
-  jacobians_.setZero(6 * frames(), nv);
-  rhs_.setZero(6 * frames());
+  jacobians_.setZero(6 * Eigen::Index{frames()}, nv);
+  rhs_.setZero(6 * Eigen::Index{frames()});
   force_map_.setZero(nv, generators_);
   frame_jacobian_.setZero(6, nv);
   point_jacobian_.setZero(3, nv);

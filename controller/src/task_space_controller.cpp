@@ -132,7 +132,7 @@ struct TaskSpaceController::Impl {
     output.vdot.setZero(nv);
     output.tau.setZero(nj);
     output.beta.setZero(nb);
-    output.contact_forces.setZero(3 * contacts.points());
+    output.contact_forces.setZero(3 * Eigen::Index{contacts.points()});
     output.command.setZero(nj);
     output.v_star.setZero(nj);
     output.dump_path.reserve(256);
