@@ -609,8 +609,8 @@ void Simulation::append_csv_row(std::string& out) const {
   put(o.timing.build_s);
   put(o.timing.solve_s);
   put(I.last_integration_s);
-  for (std::size_t i = 0; i < I.task_final.size(); ++i) {
-    put(I.task_final[i]);
+  for (const double e : I.task_final) {
+    put(e);
   }
   for (std::size_t g = 0; g < I.groups.size(); ++g) {
     double smallest = kInf;
