@@ -64,7 +64,7 @@ std::string chain_urdf(int joints) {
            "izz=\"1e-4\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>";
   }
   for (int i = 0; i < joints; ++i) {
-    xml << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\"l" << i
+    xml << "<joint name=\"j" << i << R"(" type="revolute"><parent link="l)" << i
         << "\"/><child link=\"l" << i + 1
         << R"("/><origin xyz="0 0 0.01"/><limit effort="1" velocity="1"/></joint>)";
   }
