@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "odilab/controller/constraints/collision_constraint.hpp"
 #include "odilab/controller/constraints/joint_position_constraint.hpp"
@@ -137,8 +138,8 @@ plants::KinematicTree load_study_robot(const StudyConfig& config) {
   return tree;
 }
 
-ArmStudyCase::ArmStudyCase(const StudyConfig& config, const plants::KinematicTree& tree)
-    : config_(config) {
+ArmStudyCase::ArmStudyCase(StudyConfig config, const plants::KinematicTree& tree)
+    : config_(std::move(config)) {
   const StudyConfig& c = config_;
   c.validate();
   if (tree.floating_base) {

@@ -60,7 +60,7 @@ class ArmStudyCase {
   /// Validates `config` against the robot (frames, links, q0 size and limits, the obstacle not
   /// touching a checked link at q0) and builds everything. Throws core::InvalidInput naming the
   /// parameter.
-  ArmStudyCase(const StudyConfig& config, const plants::KinematicTree& tree);
+  ArmStudyCase(StudyConfig config, const plants::KinematicTree& tree);
 
   const StudyConfig& config() const noexcept { return config_; }
   Simulation& simulation() noexcept { return *simulation_; }
