@@ -774,6 +774,7 @@ TEST(ComPolygonConstraintTest, BadPolygonsNameThePolygon) {
   EXPECT_EQ(make({{0, 0}, {1, std::nan("")}, {0, 1}}), "polygon");         // NaN
   // A pentagram winds twice: every turn is to the left, yet it is not convex.
   std::vector<Eigen::Vector2d> star;
+  star.reserve(5);
   for (int k = 0; k < 5; ++k) {
     star.emplace_back(std::cos(4 * kPi * k / 5), std::sin(4 * kPi * k / 5));
   }

@@ -1066,6 +1066,7 @@ TEST(ShapeDistanceAllocation, ClosedFormsDoNotAllocateFclDoes) {
   const CollisionGeometry bx(box(Vector3d(0.1, 0.2, 0.3)));
   Random random(51);
   std::vector<Isometry3d> poses;
+  poses.reserve(64);
   for (int k = 0; k < 64; ++k) {
     poses.push_back(random.pose(0.5));
   }
