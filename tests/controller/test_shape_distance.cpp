@@ -300,8 +300,8 @@ Polyhedron box_polyhedron(const Vector3d& size, const Isometry3d& pose) {
     p.vertices.push_back(pose * corner);
   }
   for (int i = 0; i < 3; ++i) {
-    p.normals.push_back(pose.linear().col(i));
-    p.edges.push_back(pose.linear().col(i));
+    p.normals.emplace_back(pose.linear().col(i));
+    p.edges.emplace_back(pose.linear().col(i));
   }
   return p;
 }

@@ -718,8 +718,8 @@ TEST(TaskSpaceControllerAllocation, NoAllocationAfterTheFirstTickWithTheSameRowC
   std::vector<Eigen::VectorXd> qs, vs;
   for (int k = 0; k < 20; ++k) {
     const double t = 0.005 * k;
-    qs.push_back(Eigen::VectorXd::Constant(7, 0.2 * std::sin(t)));
-    vs.push_back(Eigen::VectorXd::Constant(7, 0.2 * std::cos(t)));
+    qs.emplace_back(Eigen::VectorXd::Constant(7, 0.2 * std::sin(t)));
+    vs.emplace_back(Eigen::VectorXd::Constant(7, 0.2 * std::cos(t)));
     model.record(qs.back(), vs.back());
   }
   ControllerSettings settings;
