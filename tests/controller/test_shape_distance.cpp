@@ -201,7 +201,7 @@ Vector3d closest_on_triangle(const Vector3d& p, const Vector3d& a, const Vector3
                              const Vector3d& c) {
   const Vector3d n = (b - a).cross(c - a);
   if (n.squaredNorm() > 1e-30) {
-    const Vector3d proj = p - (p - a).dot(n) / n.squaredNorm() * n;
+    Vector3d proj = p - (p - a).dot(n) / n.squaredNorm() * n;
     if ((b - a).cross(proj - a).dot(n) >= 0 && (c - b).cross(proj - b).dot(n) >= 0 &&
         (a - c).cross(proj - c).dot(n) >= 0) {
       return proj;
