@@ -45,10 +45,14 @@ std::atomic<long> allocations{0};
 
 #ifndef ODILAB_TEST_SANITIZED
 extern "C" {
+// glibc's own allocator entry points, which the interposer forwards to: reserved names by
+// definition, declared here because glibc has no header for them.
+// NOLINTBEGIN(bugprone-reserved-identifier)
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
 void* __libc_realloc(void* pointer, std::size_t size);
 void* __libc_memalign(std::size_t alignment, std::size_t size);
+// NOLINTEND(bugprone-reserved-identifier)
 
 static void count_allocation() {
   if (counting.load(std::memory_order_relaxed)) {
