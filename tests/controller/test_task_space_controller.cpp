@@ -360,7 +360,7 @@ TEST(TaskSpaceControllerAssembly, FloatingBaseHumanoidWithTwoFootContacts) {
                                       std::max(1.0, xdd.lpNorm<Eigen::Infinity>()));
       const Eigen::Matrix3d R = truth.frame_pose(frame).linear();
       for (const Eigen::Vector3d& p : c.points) {
-        const Eigen::Vector3d f = out.contact_forces.segment<3>(3 * point++);
+        const Eigen::Vector3d f = out.contact_forces.segment<3>(3 * Eigen::Index{point++});
         const Eigen::Matrix3Xd Jp = J.bottomRows<3>() - skew(R * p) * J.topRows<3>();
         residual -= Jp.transpose() * f;
         // eq. 2: inside the Coulomb cone around n = z.
@@ -584,7 +584,7 @@ TEST(TaskSpaceControllerFallback, FloatingBaseTorquesBalanceTheBaseRowsWithConta
   for (int c = 0; c < 2; ++c) {
     core::Matrix6Xd J(6, nv);
     truth.frame_jacobian(truth.frame_index(feet[static_cast<std::size_t>(c)].frame), J);
-    Jc.middleRows<6>(6 * c) = J;
+    Jc.middleRows<6>(6 * Eigen::Index{c}) = J;
   }
   const Eigen::VectorXd r = M * out.vdot + N;
   const Eigen::MatrixXd A = Jc.leftCols<6>().transpose();
