@@ -472,7 +472,7 @@ TEST(TaskSpaceControllerAssembly, SeveralTasksGiveTheNormalEquationsOfTheWeighte
 /// A controller on arm7 whose joint2 rows ask qdd >= 50 and -qdd >= 50 in t in [0.004, 0.006)
 /// (two contradicting rows: infeasible whatever the torque limits), otherwise feasible.
 struct InfeasibleSetup {
-  explicit InfeasibleSetup(ControllerSettings settings)
+  explicit InfeasibleSetup(const ControllerSettings& settings)
       : model(test::arm7_tree()), controller(model, settings) {
     controller.add_task(std::make_unique<PostureTask>(model, Eigen::VectorXd::Constant(7, 0.3),
                                                       TaskGains{1.0, 20.0, -1.0}));
