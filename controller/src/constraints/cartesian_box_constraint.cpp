@@ -12,10 +12,11 @@ namespace {
 constexpr const char* kAxisName[3] = {"x", "y", "z"};
 }  // namespace
 
-CartesianBoxConstraint::CartesianBoxConstraint(const core::RobotModel& model,
-                                               std::string_view frame, const Eigen::Vector3d& lower,
-                                               const Eigen::Vector3d& upper, std::string name,
-                                               const Eigen::Vector3d& offset_in_frame)
+CartesianBoxConstraint::CartesianBoxConstraint(
+    const core::RobotModel& model, std::string_view frame, const Eigen::Vector3d& lower,
+    const Eigen::Vector3d& upper, std::string name,
+    // NOLINTNEXTLINE(modernize-pass-by-value): moving an Eigen::Vector3d copies it anyway
+    const Eigen::Vector3d& offset_in_frame)
     : Constraint(std::move(name)),
       frame_(model.frame_index(frame)),
       offset_(offset_in_frame),
