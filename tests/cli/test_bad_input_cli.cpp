@@ -86,7 +86,7 @@ void hand_over(const fs::path& folder) {
 /// A copy of `source` in `folder`, with no permission at all, and checked to be unreadable by
 /// whoever runs odilab: chmod 000 for an ordinary user, chmod 000 plus `setpriv` for root.
 fs::path unreadable_copy(const fs::path& source, const fs::path& folder) {
-  const fs::path file = folder / source.filename();
+  fs::path file = folder / source.filename();
   fs::copy_file(source, file);
   fs::permissions(file, fs::perms::none);
   if (!running_as_root()) {
