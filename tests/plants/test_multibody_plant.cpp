@@ -542,7 +542,10 @@ TEST(MultibodyPlantJvrc1, WeldedFeetDoNotMoveWhileTheArmsSwing) {
   EXPECT_GT(swing, 0.3);  // the arms really swing
   EXPECT_LT(worst_position, 1e-9);
   EXPECT_LT(worst_angle, 1e-9);
-  EXPECT_LT(worst_norm, 1e-12);
+  // The projection after each tick keeps the quaternion's norm within the constraint
+  // tolerance (1e-10): 9.4e-11 measured with the cubic servo reference, below 1e-12 with the
+  // held one.
+  EXPECT_LE(worst_norm, plant.options().constraint_tolerance);
 }
 
 void expect_balance_after_settling(ContactModel contact, double tolerance) {
