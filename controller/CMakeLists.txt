@@ -18,6 +18,9 @@ odilab_add_module(controller
     src/geometry/convex_hull_file.cpp
     src/geometry/shape_distance.cpp
     src/qp/active_factorization.cpp
+    src/qp/dense_kernels.cpp
+    src/qp/dense_kernels_avx2.cpp
+    src/qp/dense_kernels_baseline.cpp
     src/qp/kkt.cpp
     src/qp/problem.cpp
     src/qp/result.cpp

@@ -17,34 +17,45 @@ void ActiveFactorization::resize(int n) {
   d_.setZero(n);
   v_.setZero(n);
   w_.setZero(n);
+  first_ = 0;
+  pending_ = 0;
+  V_.setZero(n, kBlock);
+  T_.setZero(kBlock, kBlock);
+  W_.setZero(n, kBlock);
+  WT_.setZero(n, kBlock);
+  t_.setZero(kBlock);
+  y_.setZero(kBlock);
 }
 
 bool ActiveFactorization::factor(const Eigen::MatrixXd& H, double rho, double pivot_floor) {
-  // Right-looking Cholesky on the lower triangle, column by column.
+  const kernels::Kernels& k = *kernels_;
+  const int ld = static_cast<int>(L_.outerStride());
+  // Left-looking Cholesky of A = H + rho I, one column per step:
+  // L(j:, j) = (A(j:, j) - L(j:, :j) L(j, :j)') / L_jj.
   L_.triangularView<Eigen::Lower>() = H.triangularView<Eigen::Lower>();
   L_.diagonal().array() += rho;
   for (int j = 0; j < n_; ++j) {
+    const int len = n_ - j;
+    if (j > 0) {
+      v_.head(j) = -L_.row(j).head(j).transpose();
+      k.gemv_add(&L_(j, 0), ld, len, j, v_.data(), &L_(j, j));
+    }
     const double pivot = L_(j, j);
     if (!(pivot > pivot_floor) || !std::isfinite(pivot)) {
       return false;
     }
     const double ljj = std::sqrt(pivot);
     L_(j, j) = ljj;
-    const int below = n_ - j - 1;
-    L_.col(j).tail(below) /= ljj;
-    for (int k = j + 1; k < n_; ++k) {
-      const int len = n_ - k;
-      L_.col(k).tail(len) -= L_(k, j) * L_.col(j).tail(len);
-    }
+    L_.col(j).tail(len - 1) /= ljj;
   }
-  // J0 = L^-T is upper triangular; column j solves L' y = e_j by back substitution.
-  J0_.setZero();
-  for (int j = 0; j < n_; ++j) {
-    J0_(j, j) = 1.0 / L_(j, j);
-    for (int i = j - 1; i >= 0; --i) {
-      const int len = j - i;
-      const double s = L_.col(i).segment(i + 1, len).dot(J0_.col(j).segment(i + 1, len));
-      J0_(i, j) = -s / L_(i, i);
+  // J0 = L^-T (upper triangular) column by column: column i is row i of X = L^-1, so
+  // J0(:i, i) /= L_ii, then the later columns get J0(:i, i+1:) -= J0(:i, i) L(i+1:, i)'.
+  J0_.setIdentity();
+  for (int i = 0; i < n_; ++i) {
+    J0_.col(i).head(i + 1) /= L_(i, i);
+    const int right = n_ - i - 1;
+    if (right > 0) {
+      k.rank1_sub(&J0_(0, i + 1), ld, i + 1, right, &J0_(0, i), &L_(i + 1, i));
     }
   }
   return true;
@@ -53,11 +64,77 @@ bool ActiveFactorization::factor(const Eigen::MatrixXd& H, double rho, double pi
 void ActiveFactorization::reset() {
   J_ = J0_;
   q_ = 0;
+  pending_ = 0;
 }
 
-double ActiveFactorization::directions(Eigen::VectorXd& z, Eigen::VectorXd& r) const {
+void ActiveFactorization::set_normal(const Eigen::Ref<const Eigen::VectorXd>& normal, double sign) {
+  kernels_->gemv_t(J_.data(), static_cast<int>(J_.outerStride()), n_, n_, normal.data(), d_.data());
+  if (sign < 0.0) {
+    d_ = -d_;
+  }
+  apply_pending_to_d();
+}
+
+void ActiveFactorization::set_unit_normal(int i, double sign) {
+  d_ = sign * J_.row(i).transpose();
+  apply_pending_to_d();
+}
+
+void ActiveFactorization::apply_pending_to_d() {
+  if (pending_ == 0) {
+    return;
+  }
+  // Q_b' d = d - V (T' (V' d)).
+  const int m = n_ - first_;
+  const int ldv = static_cast<int>(V_.outerStride());
+  double* d = d_.data() + first_;
+  kernels_->gemv_t(V_.data(), ldv, m, pending_, d, t_.data());
+  for (int k = pending_ - 1; k >= 0; --k) {
+    double sum = 0.0;
+    for (int j = 0; j <= k; ++j) {
+      sum += T_(j, k) * t_(j);
+    }
+    y_(k) = -sum;
+  }
+  kernels_->gemv_add(V_.data(), ldv, m, pending_, y_.data(), d);
+}
+
+void ActiveFactorization::flush() {
+  if (pending_ == 0) {
+    return;
+  }
+  const int m = n_ - first_;
+  const int ld = static_cast<int>(J_.outerStride());
+  double* J = J_.data() + static_cast<Eigen::Index>(first_) * ld;
+  if (pending_ == 1) {
+    // J <- J (I - tau v v'): w = J v, then J -= (tau w) v'.
+    w_.setZero();
+    kernels_->gemv_add(J, ld, n_, m, V_.data(), w_.data());
+    w_ *= T_(0, 0);
+    kernels_->rank1_sub(J, ld, n_, m, w_.data(), V_.data());
+  } else {
+    // J <- J - (J V) T V' (the columns of V and T past pending_ are zero).
+    const int ldv = static_cast<int>(V_.outerStride());
+    kernels_->gemm_n4(J, ld, n_, m, V_.data(), ldv, W_.data(), static_cast<int>(W_.outerStride()));
+    for (int k = 0; k < kBlock; ++k) {
+      WT_.col(k) = T_(0, k) * W_.col(0);
+      for (int j = 1; j <= k; ++j) {
+        WT_.col(k) += T_(j, k) * W_.col(j);
+      }
+    }
+    kernels_->gemm_t4_sub(J, ld, n_, m, WT_.data(), static_cast<int>(WT_.outerStride()), V_.data(),
+                          ldv);
+  }
+  pending_ = 0;
+}
+
+double ActiveFactorization::directions(Eigen::VectorXd& z, Eigen::VectorXd& r) {
+  flush();
   const int free = n_ - q_;
-  z.noalias() = J_.rightCols(free) * d_.tail(free);
+  z.setZero();
+  if (free > 0) {
+    kernels_->gemv_add(&J_(0, q_), static_cast<int>(J_.outerStride()), n_, free, &d_(q_), z.data());
+  }
   r.head(q_) = d_.head(q_);
   R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r.head(q_));
   return d_.tail(free).squaredNorm();
@@ -69,19 +146,46 @@ bool ActiveFactorization::dependent(double tolerance) const {
 }
 
 void ActiveFactorization::add() {
-  // One Householder reflection P maps d2 onto beta e1; J2 <- J2 P keeps J'n = [d1; beta; 0].
+  // One Householder reflection P = I - tau v v' (v = [1; essential]) maps d2 onto beta e1;
+  // J2 <- J2 P keeps J'n = [d1; beta; 0]. P joins the pending block: Q_b P = I - V T V'
+  // with v as the new column of V and (-tau T V'v; tau) as the new column of T.
+  if (pending_ == 0) {
+    first_ = q_;
+    V_.setZero();
+    T_.setZero();
+  }
   const int free = n_ - q_;
+  const int m = n_ - first_;
+  const int k = pending_;
   double tau = 0.0;
   double beta = 0.0;
   auto d2 = d_.tail(free);
   d2.makeHouseholderInPlace(tau, beta);
-  J_.rightCols(free).applyHouseholderOnTheRight(d2.tail(free - 1), tau, w_.data());
+  auto v = V_.col(k).head(m);
+  v(k) = 1.0;
+  v.tail(free - 1) = d2.tail(free - 1);
+  if (k > 0) {
+    kernels_->gemv_t(V_.data(), static_cast<int>(V_.outerStride()), m, k, v.data(), t_.data());
+    for (int i = 0; i < k; ++i) {
+      double sum = 0.0;
+      for (int j = i; j < k; ++j) {
+        sum += T_(i, j) * t_(j);
+      }
+      T_(i, k) = -tau * sum;
+    }
+  }
+  T_(k, k) = tau;
+  ++pending_;
   d_(q_) = beta;
   R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
   ++q_;
+  if (pending_ == kBlock) {
+    flush();
+  }
 }
 
 void ActiveFactorization::remove(int k) {
+  flush();
   for (int c = k; c + 1 < q_; ++c) {
     R_.col(c).head(c + 2) = R_.col(c + 1).head(c + 2);
   }
@@ -101,15 +205,19 @@ void ActiveFactorization::remove(int k) {
 
 void ActiveFactorization::equality_solution(const Eigen::VectorXd& g, const Eigen::VectorXd& b,
                                             Eigen::VectorXd& x, Eigen::VectorXd& u) {
+  flush();
   const int free = n_ - q_;
+  const int ld = static_cast<int>(J_.outerStride());
   const auto R = R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>();
   v_.head(q_) = b.head(q_);
   R.transpose().solveInPlace(v_.head(q_));
-  w_.noalias() = J_.transpose() * g;
-  x.noalias() = J_.leftCols(q_) * v_.head(q_);
-  x.noalias() -= J_.rightCols(free) * w_.tail(free);
+  kernels_->gemv_t(J_.data(), ld, n_, n_, g.data(), w_.data());
   u.head(q_) = v_.head(q_) + w_.head(q_);
   R.solveInPlace(u.head(q_));
+  // x = J1 v - J2 w2.
+  v_.tail(free) = -w_.tail(free);
+  x.setZero();
+  kernels_->gemv_add(J_.data(), ld, n_, n_, v_.data(), x.data());
 }
 
 }  // namespace odilab::controller::qp

@@ -344,7 +344,8 @@ bool Workspace::find_violated(ConstraintRef& violated) {
     }
   };
   if (n_rows_ > 0) {
-    s_.noalias() = Ct_.transpose() * x_;
+    factorization_.kernels().gemv_t(Ct_.data(), static_cast<int>(Ct_.outerStride()), n_, n_rows_,
+                                    x_.data(), s_.data());
   }
   for (int i = 0; i < n_rows_; ++i) {
     if (row_side_[i] == Side::Inactive && row_scale_(i) > 0.0) {
@@ -519,24 +520,21 @@ double Workspace::rhs(ConstraintRef c) const {
 }
 
 void Workspace::compute_d(ConstraintRef c) {
-  Eigen::VectorXd& d = factorization_.d();
-  const Eigen::MatrixXd& J = factorization_.J();
   switch (c.kind) {
     case Kind::Equality:
-      d.noalias() = J.transpose() * At_.col(c.index);
+      factorization_.set_normal(At_.col(c.index), 1.0);
       break;
     case Kind::RowLower:
-      d.noalias() = J.transpose() * Ct_.col(c.index);
+      factorization_.set_normal(Ct_.col(c.index), 1.0);
       break;
     case Kind::RowUpper:
-      d.noalias() = J.transpose() * Ct_.col(c.index);
-      d = -d;
+      factorization_.set_normal(Ct_.col(c.index), -1.0);
       break;
     case Kind::BoundLower:
-      d = J.row(c.index).transpose();
+      factorization_.set_unit_normal(c.index, 1.0);
       break;
     case Kind::BoundUpper:
-      d = -J.row(c.index).transpose();
+      factorization_.set_unit_normal(c.index, -1.0);
       break;
   }
 }

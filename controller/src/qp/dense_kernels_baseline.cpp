@@ -1,0 +1,4 @@
+// The dense kernels for every x86-64 CPU (and any other architecture).
+#define ODILAB_KERNEL_NAMESPACE baseline_build
+#define ODILAB_KERNEL_TARGET
+#include "dense_kernels_impl.inc"
