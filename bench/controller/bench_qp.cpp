@@ -12,6 +12,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "constructed_qp.hpp"
@@ -89,10 +90,12 @@ std::vector<double> time_solves(benchmark::State& state, const std::vector<qp::P
 
 enum class Mode { Cold, Warm, WarmChangingH };
 
-void BM_Qp(benchmark::State& state, int config, Mode mode) {
+void BM_Qp(benchmark::State& state, int config, Mode mode, qp::Settings::Kernels kernels) {
   const Config& c = kConfigs[config];
   const auto problems = make_sequence(c, mode == Mode::WarmChangingH);
-  qp::Solver solver;
+  qp::Settings settings;
+  settings.kernels = kernels;
+  qp::Solver solver(settings);
   solver.reserve(c.n, c.n_eq, c.n_rows);
   long failures = 0;
   long iterations = 0;
@@ -106,7 +109,7 @@ void BM_Qp(benchmark::State& state, int config, Mode mode) {
   state.counters["iterations"] =
       static_cast<double>(iterations) / static_cast<double>(samples.size());
   state.counters["active"] = solver.result().active.size();
-  if (mode == Mode::Warm) {
+  if (mode == Mode::Warm && kernels == qp::Settings::Kernels::Auto) {
     warm_medians()[config] = percentile(samples, 0.5);
   }
 }
@@ -140,13 +143,19 @@ void register_all() {
     const Config& c = kConfigs[i];
     const std::string name =
         fmt::format("n{}_eq{}_rows{}_active{}", c.n, c.n_eq, c.n_rows, c.n_active);
-    benchmark::RegisterBenchmark(("Qp/cold/" + name).c_str(), BM_Qp, i, Mode::Cold)
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("Qp/warm/" + name).c_str(), BM_Qp, i, Mode::Warm)
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("Qp/warm_changing_H/" + name).c_str(), BM_Qp, i,
-                                 Mode::WarmChangingH)
-        ->Unit(benchmark::kMicrosecond);
+    // The default kernels (AVX2 with FMA where the CPU has them), then the x86-64 baseline
+    // kernels on the same problems (Settings::Kernels::Baseline).
+    for (const auto& [suffix, kernels] :
+         {std::pair{"", qp::Settings::Kernels::Auto},
+          std::pair{"_baseline", qp::Settings::Kernels::Baseline}}) {
+      for (const auto& [mode_name, mode] :
+           {std::pair{"cold", Mode::Cold}, std::pair{"warm", Mode::Warm},
+            std::pair{"warm_changing_H", Mode::WarmChangingH}}) {
+        const std::string full = fmt::format("Qp/{}{}/{}", mode_name, suffix, name);
+        benchmark::RegisterBenchmark(full.c_str(), BM_Qp, i, mode, kernels)
+            ->Unit(benchmark::kMicrosecond);
+      }
+    }
     benchmark::RegisterBenchmark(("Ipopt/" + name).c_str(), BM_Reference, i, &ipopt)
         ->Unit(benchmark::kMillisecond)
         ->Iterations(1);

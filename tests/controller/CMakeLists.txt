@@ -15,6 +15,12 @@ odilab_add_gtest(test_qp
     test_qp_warm_start.cpp
   LIBS odilab::controller PkgConfig::IPOPT NLopt::nlopt)
 
+# The solver's dense kernels (an internal header of src/qp) against Eigen's products.
+odilab_add_gtest(test_qp_kernels
+  SOURCES test_qp_kernels.cpp
+  LIBS odilab::controller)
+target_include_directories(test_qp_kernels PRIVATE ${PROJECT_SOURCE_DIR}/controller/src/qp)
+
 # The task-space controller: formulations per row, tasks, constraints, QP assembly.
 odilab_add_gtest(test_controller
   SOURCES

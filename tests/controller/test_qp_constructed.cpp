@@ -66,6 +66,27 @@ TEST(QpConstructed, ThreeThousandSeededProblems) {
   EXPECT_EQ(counts.solved, 3000);
 }
 
+// The x86-64 baseline kernels solve the same problems as the default (AVX2 where the CPU
+// has it) to the same truth; the two differ only by rounding.
+TEST(QpConstructed, BaselineKernelsAgreeWithTheDefaultOnes) {
+  Settings baseline_settings;
+  baseline_settings.kernels = Settings::Kernels::Baseline;
+  Solver baseline(baseline_settings);
+  Solver automatic;
+  Counts counts;
+  for (std::uint64_t seed = 0; seed < 1000; ++seed) {
+    const testing::ConstructedQp c = testing::construct_qp(random_options(seed), seed);
+    check_constructed(c, baseline, seed, counts);
+    if (::testing::Test::HasFatalFailure()) {
+      return;
+    }
+    const Result& r = automatic.solve(c.problem);
+    ASSERT_EQ(r.status, Status::Optimal) << "seed " << seed;
+    EXPECT_LE(relative_error(r.x, baseline.result().x), 1e-8) << "seed " << seed;
+  }
+  EXPECT_EQ(counts.solved, 1000);
+}
+
 TEST(QpConstructed, DuplicatedActiveRowsAreDegenerateButSolved) {
   Solver solver;
   Counts counts;

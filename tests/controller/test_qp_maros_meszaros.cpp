@@ -59,24 +59,29 @@ TEST_F(MarosMeszaros, AllThirtyProblems) {
   const std::vector<Reference> refs = read_index();
   ASSERT_EQ(refs.size(), 30U);
   int definite = 0;
-  for (const Reference& ref : refs) {
-    SCOPED_TRACE(ref.name);
-    const TextProblem file = read_text_problem_file((kFolder / (ref.name + ".txt")).string());
-    Solver solver;
-    const Result& r = solver.solve(file.problem);
-    const double objective = r.objective + file.cost_offset;
-    if (ref.strictly_pd) {
-      ++definite;
-      EXPECT_EQ(r.status, Status::Optimal) << r.message();
-      EXPECT_EQ(r.regularization, 0.0);
-    }
-    if (r.status == Status::Optimal) {
-      EXPECT_TRUE(matches(objective, ref.optimum))
-          << "objective " << objective << ", reference " << ref.optimum;
-      EXPECT_LE(r.kkt.max(), 1e-8);
+  for (const auto kernels : {Settings::Kernels::Auto, Settings::Kernels::Baseline}) {
+    for (const Reference& ref : refs) {
+      SCOPED_TRACE(ref.name +
+                   (kernels == Settings::Kernels::Baseline ? " (baseline kernels)" : ""));
+      const TextProblem file = read_text_problem_file((kFolder / (ref.name + ".txt")).string());
+      Settings settings;
+      settings.kernels = kernels;
+      Solver solver(settings);
+      const Result& r = solver.solve(file.problem);
+      const double objective = r.objective + file.cost_offset;
+      if (ref.strictly_pd) {
+        ++definite;
+        EXPECT_EQ(r.status, Status::Optimal) << r.message();
+        EXPECT_EQ(r.regularization, 0.0);
+      }
+      if (r.status == Status::Optimal) {
+        EXPECT_TRUE(matches(objective, ref.optimum))
+            << "objective " << objective << ", reference " << ref.optimum;
+        EXPECT_LE(r.kkt.max(), 1e-8);
+      }
     }
   }
-  EXPECT_EQ(definite, 15);
+  EXPECT_EQ(definite, 30);  // 15 strictly definite problems, once per kernel build
 }
 
 }  // namespace

@@ -416,7 +416,12 @@ TEST(TaskSpaceControllerAssembly, SinglePostureTaskGivesTheWeightedLeastSquaresA
       const Eigen::MatrixXd A =
           (w + eps) * Eigen::MatrixXd::Identity(7, 7) + eps * M.transpose() * M;
       const Eigen::VectorXd exact = A.ldlt().solve(w * xdd - eps * M.transpose() * N);
-      EXPECT_LT((out.vdot - exact).norm(), 1e-9 * (1 + exact.norm()));
+      // With eps = 1e-10 the torque weights fall below the Cholesky pivot floor, so the QP
+      // is solved by proximal iterations that stop at a scaled KKT residual of 1e-8 and the
+      // error is of that order (up to 3.0e-8 relative over 200 trials, with either kernel
+      // build); with eps = 1e-6 H is definite and the error is rounding (below 1e-15).
+      const double relative_tolerance = eps < 1e-9 ? 1e-7 : 1e-9;
+      EXPECT_LT((out.vdot - exact).norm(), relative_tolerance * (1 + exact.norm()));
       if (eps < 1e-9) {
         EXPECT_LT((out.vdot - xdd).lpNorm<Eigen::Infinity>(), 1e-5);
       }

@@ -1,5 +1,6 @@
 #include "active_factorization.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Householder>
@@ -30,32 +31,45 @@ void ActiveFactorization::resize(int n) {
 bool ActiveFactorization::factor(const Eigen::MatrixXd& H, double rho, double pivot_floor) {
   const kernels::Kernels& k = *kernels_;
   const int ld = static_cast<int>(L_.outerStride());
-  // Left-looking Cholesky of A = H + rho I, one column per step:
-  // L(j:, j) = (A(j:, j) - L(j:, :j) L(j, :j)') / L_jj.
+  // Right-looking Cholesky of A = H + rho I in panels of kBlock columns: factor the panel,
+  // then A22 -= L21 L21' for the trailing block as one matrix product (the kernel updates
+  // the whole square; only the lower triangle is read later).
   L_.triangularView<Eigen::Lower>() = H.triangularView<Eigen::Lower>();
   L_.diagonal().array() += rho;
-  for (int j = 0; j < n_; ++j) {
-    const int len = n_ - j;
-    if (j > 0) {
-      v_.head(j) = -L_.row(j).head(j).transpose();
-      k.gemv_add(&L_(j, 0), ld, len, j, v_.data(), &L_(j, j));
+  for (int j0 = 0; j0 < n_; j0 += kBlock) {
+    const int end = std::min(j0 + kBlock, n_);
+    for (int c = j0; c < end; ++c) {
+      const double pivot = L_(c, c);
+      if (!(pivot > pivot_floor) || !std::isfinite(pivot)) {
+        return false;
+      }
+      const double lcc = std::sqrt(pivot);
+      L_(c, c) = lcc;
+      L_.col(c).tail(n_ - c - 1) /= lcc;
+      for (int e = c + 1; e < end; ++e) {
+        L_.col(e).tail(n_ - e) -= L_(e, c) * L_.col(c).tail(n_ - e);
+      }
     }
-    const double pivot = L_(j, j);
-    if (!(pivot > pivot_floor) || !std::isfinite(pivot)) {
-      return false;
+    const int m = n_ - end;
+    if (m > 0) {
+      k.gemm_t4_sub(&L_(end, end), ld, m, m, &L_(end, j0), ld, &L_(end, j0), ld);
     }
-    const double ljj = std::sqrt(pivot);
-    L_(j, j) = ljj;
-    L_.col(j).tail(len - 1) /= ljj;
   }
-  // J0 = L^-T (upper triangular) column by column: column i is row i of X = L^-1, so
-  // J0(:i, i) /= L_ii, then the later columns get J0(:i, i+1:) -= J0(:i, i) L(i+1:, i)'.
+  // J0 = L^-T (upper triangular) column by column: column c is row c of X = L^-1, so
+  // J0(:c, c) /= L_cc, then the later columns get J0(:c, e) -= J0(:c, c) L(e, c); the
+  // columns past a panel of kBlock get that panel's update as one matrix product.
   J0_.setIdentity();
-  for (int i = 0; i < n_; ++i) {
-    J0_.col(i).head(i + 1) /= L_(i, i);
-    const int right = n_ - i - 1;
-    if (right > 0) {
-      k.rank1_sub(&J0_(0, i + 1), ld, i + 1, right, &J0_(0, i), &L_(i + 1, i));
+  for (int j0 = 0; j0 < n_; j0 += kBlock) {
+    const int end = std::min(j0 + kBlock, n_);
+    for (int c = j0; c < end; ++c) {
+      J0_.col(c).head(c + 1) /= L_(c, c);
+      for (int e = c + 1; e < end; ++e) {
+        J0_.col(e).head(c + 1) -= L_(e, c) * J0_.col(c).head(c + 1);
+      }
+    }
+    const int m = n_ - end;
+    if (m > 0) {
+      k.gemm_t4_sub(&J0_(0, end), ld, end, m, &J0_(0, j0), ld, &L_(end, j0), ld);
     }
   }
   return true;

@@ -3,5 +3,6 @@
 #if defined(__x86_64__)
 #define ODILAB_KERNEL_NAMESPACE avx2_build
 #define ODILAB_KERNEL_TARGET __attribute__((target("avx2,fma")))
+#define ODILAB_KERNEL_WIDTH 4
 #include "dense_kernels_impl.inc"
 #endif

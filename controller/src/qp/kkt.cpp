@@ -58,10 +58,14 @@ double KktResiduals::max() const {
 
 KktResiduals kkt_residuals(const Problem& p, const Result& result, Eigen::VectorXd& work) {
   const Eigen::Index n = p.g.size();
+  const Eigen::Index n_eq = p.b_eq.size();
+  const Eigen::Index n_rows = p.l.size();
   const Eigen::VectorXd& x = result.x;
-  work.resize(2 * n);
+  work.resize(kkt_work_size(p));
   auto r = work.head(n);
-  auto term = work.tail(n);
+  auto term = work.segment(n, n);
+  auto Ax = work.segment(2 * n, n_eq);
+  auto Cx = work.tail(n_rows);
   double scale = std::max(1.0, p.g.lpNorm<Eigen::Infinity>());
   term.noalias() = p.H * x;
   scale = std::max(scale, term.lpNorm<Eigen::Infinity>());
@@ -84,12 +88,18 @@ KktResiduals kkt_residuals(const Problem& p, const Result& result, Eigen::Vector
   const double multiplier_scale =
       std::max({1.0, result.y_eq.lpNorm<Eigen::Infinity>(), result.z_row.lpNorm<Eigen::Infinity>(),
                 result.z_bound.lpNorm<Eigen::Infinity>()});
-  for (Eigen::Index i = 0; i < p.b_eq.size(); ++i) {
-    const double value = p.A_eq.row(i).dot(x);
+  if (n_eq > 0) {
+    Ax.noalias() = p.A_eq * x;
+  }
+  if (n_rows > 0) {
+    Cx.noalias() = p.C * x;
+  }
+  for (Eigen::Index i = 0; i < n_eq; ++i) {
+    const double value = Ax(i);
     kkt.primal = std::max(kkt.primal, scaled_violation(value, p.b_eq(i), p.b_eq(i)));
   }
-  for (Eigen::Index i = 0; i < p.l.size(); ++i) {
-    const double value = p.C.row(i).dot(x);
+  for (Eigen::Index i = 0; i < n_rows; ++i) {
+    const double value = Cx(i);
     const double z = result.z_row(i);
     kkt.primal = std::max(kkt.primal, scaled_violation(value, p.l(i), p.u(i)));
     const Side side = side_of(result.active.rows, i);
@@ -110,8 +120,12 @@ KktResiduals kkt_residuals(const Problem& p, const Result& result, Eigen::Vector
   return kkt;
 }
 
+Eigen::Index kkt_work_size(const Problem& problem) {
+  return 2 * problem.g.size() + problem.b_eq.size() + problem.l.size();
+}
+
 KktResiduals kkt_residuals(const Problem& problem, const Result& result) {
-  Eigen::VectorXd work(2 * problem.g.size());
+  Eigen::VectorXd work(kkt_work_size(problem));
   return kkt_residuals(problem, result, work);
 }
 

@@ -48,7 +48,7 @@ void Workspace::resize(int n, int n_eq, int n_rows) {
     v->setZero(n);
   }
   s_.setZero(n_rows);
-  kkt_work_.setZero(2 * Eigen::Index{n});
+  kkt_work_.setZero(2 * Eigen::Index{n} + n_eq + n_rows);
   active_.assign(n, ConstraintRef{});
   row_side_.assign(n_rows, Side::Inactive);
   bound_side_.assign(n, Side::Inactive);
@@ -102,6 +102,12 @@ const Result& Workspace::solve(const Problem& problem, const ActiveSet* warm_sta
     warm_bounds_[i] = warm ? warm_start->bounds[i] : Side::Inactive;
   }
   problem_ = &problem;
+  const kernels::Kernels& chosen =
+      kernels::select(settings_.kernels == Settings::Kernels::Baseline);
+  if (&chosen != &factorization_.kernels()) {
+    factorization_.set_kernels(chosen);
+    factor_valid_ = false;  // a factor from the other kernels is not reused
+  }
   if (!prepare(problem) || !factorize(problem.H)) {
     write_result();
     return result_;

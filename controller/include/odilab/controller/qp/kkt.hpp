@@ -30,8 +30,12 @@ struct KktResiduals {
   double max() const;
 };
 
+/// Size of the scratch vector of kkt_residuals: 2 n + n_eq + n_rows.
+Eigen::Index kkt_work_size(const Problem& problem);
+
 /// KKT residuals of `result` (x, y_eq, z_row, z_bound, active) for `problem`. `work`
-/// (resized to 2n; pass the same vector again) is scratch space so that the call does not allocate.
+/// (resized to kkt_work_size(problem); pass the same vector again) is scratch space so that
+/// the call does not allocate.
 KktResiduals kkt_residuals(const Problem& problem, const Result& result, Eigen::VectorXd& work);
 
 /// Same, allocating its scratch space.

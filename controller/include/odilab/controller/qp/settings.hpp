@@ -35,6 +35,14 @@ struct Settings {
   /// Optimal is declared only when every scaled KKT residual (see KktResiduals) of the
   /// original problem is at most this; otherwise the status is NumericalFailure.
   double kkt_tolerance = 1e-8;
+
+  /// Instruction set of the solver's own dense kernels (the Cholesky factor of H, J'n for
+  /// each constraint, the reflections of J): `Auto` runs AVX2 with FMA on x86-64 CPUs that
+  /// have both and the baseline code elsewhere; `Baseline` runs the x86-64 baseline (SSE2)
+  /// code on every machine. FMA rounds differently, so only `Baseline` gives the same bits
+  /// on every x86-64 machine; both satisfy the same KKT tolerance.
+  enum class Kernels { Auto, Baseline };
+  Kernels kernels = Kernels::Auto;
 };
 
 }  // namespace odilab::controller::qp
