@@ -20,6 +20,7 @@ odilab_add_gtest(test_qp_kernels
   SOURCES test_qp_kernels.cpp
   LIBS odilab::controller)
 target_include_directories(test_qp_kernels PRIVATE ${PROJECT_SOURCE_DIR}/controller/src/qp)
+target_compile_definitions(test_qp_kernels PRIVATE ODILAB_QP_AVX2_OBJECT="${PROJECT_BINARY_DIR}/controller/CMakeFiles/odilab_controller.dir/src/qp/dense_kernels_avx2.cpp.o")
 
 # The task-space controller: formulations per row, tasks, constraints, QP assembly.
 odilab_add_gtest(test_controller

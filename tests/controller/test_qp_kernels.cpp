@@ -4,7 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -140,6 +146,44 @@ TEST(QpKernels, BlockProductsOfWidthFour) {
           << k->name << " gemm_t4_sub " << s.rows << "x" << s.cols;
     }
   }
+}
+
+// The AVX2 build must define nothing but its own kernels: an inline function of a shared
+// header emitted there with AVX2 instructions could be the copy the linker keeps for the
+// whole library, and a CPU without AVX2 would then crash in it.
+TEST(QpKernels, AvxObjectDefinesOnlyItsKernels) {
+  const std::string object = ODILAB_QP_AVX2_OBJECT;
+  if (std::system("nm --version > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "nm is not available";
+  }
+  ASSERT_TRUE(std::filesystem::exists(object)) << object;
+  const std::string command = "nm --defined-only -C " + object;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), &pclose);
+  ASSERT_NE(pipe, nullptr);
+  std::vector<std::string> kernels;
+  std::vector<std::string> offending;
+  std::array<char, 4096> line{};
+  while (std::fgets(line.data(), static_cast<int>(line.size()), pipe.get()) != nullptr) {
+    std::string text(line.data());
+    while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) {
+      text.pop_back();
+    }
+    // "ADDRESS TYPE NAME": a lower-case type is a local symbol, which no other object sees.
+    const std::size_t type_at = text.find(' ');
+    if (type_at == std::string::npos || type_at + 3 > text.size()) {
+      continue;
+    }
+    const char type = text[type_at + 1];
+    const std::string name = text.substr(type_at + 3);
+    if (!(type >= 'A' && type <= 'Z') && type != 'u') {
+      continue;
+    }
+    (name.starts_with("odilab::controller::qp::kernels::avx2_build::") ? kernels : offending)
+        .push_back(name);
+  }
+  EXPECT_EQ(kernels.size(), 5U);
+  EXPECT_TRUE(offending.empty()) << offending.size() << " other global symbols, first "
+                                 << offending.front();
 }
 
 }  // namespace
