@@ -27,7 +27,12 @@ const Kernels& baseline() {
 
 const Kernels* avx2() {
 #if defined(__x86_64__)
-  static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  // __builtin_cpu_init first: a Solver constructed during static initialisation may get here
+  // before libgcc's own constructor has read the CPU's features.
+  static const bool supported = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
   static const Kernels k{&avx2_build::gemv_t,  &avx2_build::gemv_add,    &avx2_build::rank1_sub,
                          &avx2_build::gemm_n4, &avx2_build::gemm_t4_sub, "avx2"};
   return supported ? &k : nullptr;
