@@ -179,6 +179,7 @@ ArmStudyCase::ArmStudyCase(StudyConfig config, const plants::KinematicTree& tree
   s.controller.torque_limits = c.torque_limits;
   s.controller.fallback_decay = c.fallback_decay;
   s.controller.qp.max_iterations = c.qp_max_iterations;
+  s.controller.qp.kernels = c.qp_kernels;
   simulation_ = std::make_unique<Simulation>(tree, s);
   Simulation& sim = *simulation_;
   core::RobotModel& model = sim.model();

@@ -275,6 +275,23 @@ const std::vector<Parameter>& parameter_table() {
        },
        [](const StudyConfig& c) { return std::to_string(c.qp_max_iterations); },
        [](const StudyConfig&) {}},
+      {"qp_kernels", "controller",
+       [](StudyConfig& c, std::string_view n, std::string_view t) {
+         if (t == "auto") {
+           c.qp_kernels = controller::qp::Settings::Kernels::Auto;
+         } else if (t == "baseline") {
+           c.qp_kernels = controller::qp::Settings::Kernels::Baseline;
+         } else {
+           throw core::InvalidInput(std::string(n), std::string(t),
+                                    "auto (AVX2 with FMA where the CPU has them) or baseline "
+                                    "(x86-64 SSE2 kernels, the same bits on every machine)");
+         }
+       },
+       [](const StudyConfig& c) {
+         return std::string(c.qp_kernels == controller::qp::Settings::Kernels::Auto ? "auto"
+                                                                                   : "baseline");
+       },
+       [](const StudyConfig&) {}},
       ODILAB_BOOL("controller", joint_limits),
       ODILAB_NUMBER("controller", joint_margin, nonnegative),
       // [plant]

@@ -76,7 +76,8 @@ TEST(StudyConfig, BadValuesNameTheParameterAndChangeNothing) {
                                                                 {"torque_limits", "2"},
                                                                 {"fallback_decay", "1.1"},
                                                                 {"ee_frame", "a b"},
-                                                                {"qp_max_iterations", "0"}};
+                                                                {"qp_max_iterations", "0"},
+                                                                {"qp_kernels", "avx512"}};
   for (const auto& entry : bad) {
     // Named references, not a structured binding: clang 14 cannot capture bindings in lambdas.
     const std::string& name = entry.first;

@@ -21,6 +21,7 @@
 #include <string_view>
 #include <vector>
 
+#include "odilab/controller/qp/settings.hpp"
 #include "odilab/controller/row_formulation.hpp"
 #include "odilab/plants/multibody_plant.hpp"
 #include "odilab/studies/simulation.hpp"
@@ -79,6 +80,9 @@ struct StudyConfig {
   bool torque_limits = true;     ///< "torque_limits" 0/1: bound tau by the effort limits
   double fallback_decay = 0.5;   ///< "fallback_decay" [-], in [0, 1]
   int qp_max_iterations = 1000;  ///< "qp_max_iterations" active-set changes, 1 .. 1e6
+  /// "qp_kernels": auto (AVX2 with FMA where the CPU has them) or baseline (the x86-64 SSE2
+  /// kernels, the same bits on every x86-64 machine); controller::qp::Settings::kernels.
+  controller::qp::Settings::Kernels qp_kernels = controller::qp::Settings::Kernels::Auto;
   bool joint_limits = true;      ///< "joint_limits" 0/1: joint position rows (eq. 5)
   double joint_margin = 0.01;    ///< "joint_margin" [rad]: URDF limits shrunk by it, >= 0
 
