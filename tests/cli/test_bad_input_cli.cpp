@@ -97,7 +97,7 @@ fs::path unreadable_copy(const fs::path& source, const fs::path& folder) {
 
 TEST(CliBadInput, ExitTwoOneLineNamingTheFlagAndNoFiles) {
   const std::vector<BadCase> cases = read_cases();
-  ASSERT_GE(cases.size(), 126u);
+  ASSERT_GE(cases.size(), 127u);
   const TempDir generated;  // files made for the GEN/ placeholders, outside the checked folder
   for (const BadCase& c : cases) {
     const TempDir dir;
