@@ -83,8 +83,8 @@ struct StudyConfig {
   /// "qp_kernels": auto (AVX2 with FMA where the CPU has them) or baseline (the x86-64 SSE2
   /// kernels, the same bits on every x86-64 machine); controller::qp::Settings::kernels.
   controller::qp::Settings::Kernels qp_kernels = controller::qp::Settings::Kernels::Auto;
-  bool joint_limits = true;      ///< "joint_limits" 0/1: joint position rows (eq. 5)
-  double joint_margin = 0.01;    ///< "joint_margin" [rad]: URDF limits shrunk by it, >= 0
+  bool joint_limits = true;    ///< "joint_limits" 0/1: joint position rows (eq. 5)
+  double joint_margin = 0.01;  ///< "joint_margin" [rad]: URDF limits shrunk by it, >= 0
 
   // [plant]
   plants::ServoMode servo = plants::ServoMode::kPosition;  ///< "servo": position | torque
