@@ -289,7 +289,7 @@ const std::vector<Parameter>& parameter_table() {
        },
        [](const StudyConfig& c) {
          return std::string(c.qp_kernels == controller::qp::Settings::Kernels::Auto ? "auto"
-                                                                                   : "baseline");
+                                                                                    : "baseline");
        },
        [](const StudyConfig&) {}},
       ODILAB_BOOL("controller", joint_limits),
