@@ -55,7 +55,7 @@ std::string active_list(const std::vector<qp::Side>& sides) {
   return text.empty() ? "none" : text;
 }
 
-void print_json(const qp::TextProblem& file, const qp::Result& r) {
+void print_json(const qp::TextProblem& file, const qp::Result& r, const char* kernels) {
   nlohmann::json out;
   out["problem"] = file.name;
   out["n"] = file.problem.num_variables();
@@ -70,6 +70,7 @@ void print_json(const qp::TextProblem& file, const qp::Result& r) {
   out["iterations"] = r.iterations;
   out["proximal_iterations"] = r.proximal_iterations;
   out["regularization"] = r.regularization;
+  out["kernels"] = kernels;
   out["x"] = to_vector(r.x);
   out["y_eq"] = to_vector(r.y_eq);
   out["z_row"] = to_vector(r.z_row);
@@ -83,7 +84,7 @@ void print_json(const qp::TextProblem& file, const qp::Result& r) {
   std::cout << out.dump(2) << '\n';
 }
 
-void print_text(const qp::TextProblem& file, const qp::Result& r) {
+void print_text(const qp::TextProblem& file, const qp::Result& r, const char* kernels) {
   const qp::Problem& p = file.problem;
   fmt::print("problem      {} (n = {}, equalities = {}, rows = {})\n", file.name, p.num_variables(),
              p.num_equalities(), p.num_rows());
@@ -95,6 +96,7 @@ void print_text(const qp::TextProblem& file, const qp::Result& r) {
   }
   fmt::print("\niterations   {} (proximal {}, regularization {:g})\n", r.iterations,
              r.proximal_iterations, r.regularization);
+  fmt::print("kernels      {}\n", kernels);
   fmt::print(
       "kkt          stationarity {:.2e}, primal {:.2e}, dual sign {:.2e}, "
       "complementarity {:.2e}\n",
@@ -129,9 +131,9 @@ int run_qp(const Args& args) {
   qp::Solver solver;
   const qp::Result& result = solver.solve(file.problem);
   if (output == Format::Json) {
-    print_json(file, result);
+    print_json(file, result, solver.kernels());
   } else {
-    print_text(file, result);
+    print_text(file, result, solver.kernels());
   }
   return result.status == qp::Status::Optimal ? 0 : 1;
 }

@@ -8,7 +8,11 @@
 #include <memory>
 #include <string>
 
+#include "odilab/controller/qp/solver.hpp"
+
 namespace {
+
+using odilab::controller::qp::Solver;
 
 const std::filesystem::path kBinary = ODILAB_BINARY_DIR "/bin/odilab";
 const std::filesystem::path kProblem = "../shared/qp/maros_meszaros/HS21.txt";
@@ -50,6 +54,8 @@ TEST_F(QpCommand, TextOutputShowsStatusObjectiveAndSolution) {
   EXPECT_NE(out.find("objective    -99.96"), std::string::npos) << out;
   EXPECT_NE(out.find("x            2 0"), std::string::npos) << out;
   EXPECT_NE(out.find("active bounds 0:lower"), std::string::npos) << out;
+  EXPECT_NE(out.find(std::string("kernels      ") + Solver().kernels() + "\n"), std::string::npos)
+      << out;
 }
 
 TEST_F(QpCommand, JsonOutput) {
@@ -59,6 +65,8 @@ TEST_F(QpCommand, JsonOutput) {
   EXPECT_EQ(status, 0) << out;
   EXPECT_NE(out.find("\"status\": \"Optimal\""), std::string::npos) << out;
   EXPECT_NE(out.find("\"bound_side\""), std::string::npos) << out;
+  EXPECT_NE(out.find(std::string("\"kernels\": \"") + Solver().kernels() + "\""), std::string::npos)
+      << out;
 }
 
 TEST_F(QpCommand, BadInputExitsWithCodeTwo) {

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "dense_kernels.hpp"
+#include "odilab/controller/qp/solver.hpp"
 
 namespace odilab::controller::qp::kernels {
 namespace {
@@ -70,6 +71,12 @@ TEST(QpKernels, AvxBuildIsChosenWhenTheCpuHasIt) {
   EXPECT_EQ(avx2() != nullptr, has_avx2);
   EXPECT_EQ(&select(true), &baseline());
   EXPECT_EQ(&select(false), has_avx2 ? avx2() : &baseline());
+  qp::Settings settings;
+  const qp::Solver automatic(settings);
+  settings.kernels = qp::Settings::Kernels::Baseline;
+  const qp::Solver portable(settings);
+  EXPECT_STREQ(automatic.kernels(), has_avx2 ? "avx2" : "baseline");
+  EXPECT_STREQ(portable.kernels(), "baseline");
   if (!has_avx2) {
     GTEST_SKIP() << "this CPU has no AVX2 with FMA: only the baseline kernels were checked";
   }

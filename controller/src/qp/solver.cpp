@@ -1,5 +1,6 @@
 #include "odilab/controller/qp/solver.hpp"
 
+#include "dense_kernels.hpp"
 #include "workspace.hpp"
 
 namespace odilab::controller::qp {
@@ -32,6 +33,10 @@ const Settings& Solver::settings() const {
 
 void Solver::set_settings(const Settings& settings) {
   workspace_->settings_ = settings;
+}
+
+const char* Solver::kernels() const {
+  return kernels::select(workspace_->settings_.kernels == Settings::Kernels::Baseline).name;
 }
 
 }  // namespace odilab::controller::qp

@@ -61,6 +61,10 @@ class Solver {
   const Settings& settings() const;
   void set_settings(const Settings& settings);
 
+  /// The kernels solve() runs with these settings on this CPU: "avx2" (AVX2 with FMA) or
+  /// "baseline" (x86-64 SSE2); see Settings::kernels.
+  const char* kernels() const;
+
  private:
   std::unique_ptr<Workspace> workspace_;
 };
