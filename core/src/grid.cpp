@@ -63,6 +63,16 @@ double parse_number(const std::string& parameter, std::string_view text) {
   return value;
 }
 
+bool parse_bool(const std::string& parameter, std::string_view text) {
+  if (text == "1" || text == "true" || text == "1.0") {
+    return true;
+  }
+  if (text == "0" || text == "false" || text == "0.0") {
+    return false;
+  }
+  throw InvalidInput(parameter, std::string(text), "0, 1, true or false");
+}
+
 std::vector<double> parse_range(const std::string& parameter, std::string_view text) {
   const std::string_view body = trim(text);
   if (body.empty()) {

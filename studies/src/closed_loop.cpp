@@ -25,16 +25,6 @@ constexpr FormulationKind kKinds[] = {
     FormulationKind::VelocityDamper, FormulationKind::VelocityDamperAuto,
     FormulationKind::Viability,      FormulationKind::ExponentialCbf};
 
-bool parse_bool(std::string_view name, std::string_view text) {
-  if (text == "1" || text == "true" || text == "1.0") {
-    return true;
-  }
-  if (text == "0" || text == "false" || text == "0.0") {
-    return false;
-  }
-  throw core::InvalidInput(std::string(name), std::string(text), "0, 1, true or false");
-}
-
 /// A whole number in [lo, hi]: integer text, or a number with no fractional part (as a sweep
 /// range writes it, e.g. "2" or "2.0"; exact up to 2^53).
 template <typename Int>
@@ -128,7 +118,7 @@ const std::vector<Parameter>& parameter_table() {
       ODILAB_NUMBER_PARAMETER(h_d, positive),
       {"allow_underdamped",
        [](ClosedLoopConfig& c, std::string_view n, std::string_view t) {
-         c.allow_underdamped = parse_bool(n, t);
+         c.allow_underdamped = core::parse_bool(std::string(n), t);
        },
        [](const ClosedLoopConfig& c) { return std::string(c.allow_underdamped ? "1" : "0"); },
        [](const ClosedLoopConfig&) {}},

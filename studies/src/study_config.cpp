@@ -34,16 +34,6 @@ std::string text_of(double v) {
   return core::format_number(v);
 }
 
-bool parse_bool(std::string_view name, std::string_view text) {
-  if (text == "1" || text == "true" || text == "1.0") {
-    return true;
-  }
-  if (text == "0" || text == "false" || text == "0.0") {
-    return false;
-  }
-  throw core::InvalidInput(std::string(name), std::string(text), "0, 1, true or false");
-}
-
 template <typename Int>
 Int parse_whole(std::string_view name, std::string_view text, Int lo, Int hi) {
   const auto fail = [&]() {
@@ -189,7 +179,7 @@ void negative(const char* name, double v) {
 #define ODILAB_BOOL(section, field)                                                      \
   Parameter {                                                                            \
 #field, section, [](StudyConfig& c, std::string_view n, std::string_view t) {          \
-      c.field = parse_bool(n, t);                                                      \
+      c.field = core::parse_bool(std::string(n), t);                                                      \
     },                                                                                 \
         [](const StudyConfig& c) { return std::string(c.field ? "1" : "0"); },         \
         [](const StudyConfig&) {} \

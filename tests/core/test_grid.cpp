@@ -51,6 +51,24 @@ TEST(ParseRange, MalformedInputNamesTheParameter) {
   }
 }
 
+TEST(ParseBool, OnesZerosAndTheirSpellings) {
+  for (const char* yes : {"1", "true", "1.0"}) {
+    EXPECT_TRUE(parse_bool("torque_limits", yes)) << yes;
+  }
+  for (const char* no : {"0", "false", "0.0"}) {
+    EXPECT_FALSE(parse_bool("torque_limits", no)) << no;
+  }
+  for (const char* bad : {"", "2", "yes", "True", " 1", "1e0", "nan"}) {
+    try {
+      parse_bool("torque_limits", bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const InvalidInput& e) {
+      EXPECT_EQ(e.parameter(), "torque_limits") << bad;
+      EXPECT_NE(std::string(e.what()).find("0, 1, true or false"), std::string::npos) << bad;
+    }
+  }
+}
+
 TEST(Grid, RowMajorStableOrder) {
   Grid g;
   g.add_axis("a", {1, 2});

@@ -31,6 +31,10 @@ std::string_view trim(std::string_view text);
 /// Parses one finite number (the whole of `text`); throws InvalidInput naming `parameter`.
 double parse_number(const std::string& parameter, std::string_view text);
 
+/// Parses a switch: "1", "true" or "1.0" (as a sweep range writes 1) is true, "0", "false"
+/// or "0.0" false; anything else throws InvalidInput naming `parameter`.
+bool parse_bool(const std::string& parameter, std::string_view text);
+
 /// One named axis of a grid.
 struct GridAxis {
   std::string name;
