@@ -1,25 +1,18 @@
 // Each formulation's row on hand-computed cases, with activation memory and edge cases.
 
+#include "../support/parameter_of.hpp"
 #include "odilab/analysis/formulations.hpp"
 #include "odilab/core/error.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
 #include <string>
 
 namespace odilab::analysis {
 namespace {
 
-std::string parameter_of(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const core::InvalidInput& e) {
-    return e.parameter();
-  }
-  return "none";
-}
+using odilab::test::parameter_of;
 
 TEST(AdaptiveOdiFormulation, ActivationFreezeAndReactivation) {
   AdaptiveOdiFormulation f({1.2, 0.04, 0.0, 0.0, {}});

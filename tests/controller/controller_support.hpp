@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/parameter_of.hpp"
 #include "odilab/controller/constraint.hpp"
 #include "odilab/core/error.hpp"
 #include "odilab/plants/robot_description.hpp"
@@ -33,16 +34,7 @@ inline plants::KinematicTree jvrc1_tree() {
       plants::load_urdf(kSource / "../shared/robots/jvrc1/jvrc1.urdf"), true);
 }
 
-/// The parameter named by the core::InvalidInput that `f()` throws, or "none".
-template <typename F>
-std::string parameter_of(F&& f) {
-  try {
-    f();
-  } catch (const core::InvalidInput& e) {
-    return e.parameter();
-  }
-  return "none";
-}
+using odilab::test::parameter_of;
 
 /// A number in scientific notation for RecordProperty (std::to_string prints 0.000000).
 inline std::string scientific(double x) {

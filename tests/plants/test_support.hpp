@@ -10,20 +10,12 @@
 #include <sstream>
 #include <string>
 
+#include "../support/parameter_of.hpp"
 #include "odilab/core/error.hpp"
 
 namespace odilab::plants::test {
 
-/// The parameter named by the core::InvalidInput that `f()` throws, or "none".
-template <typename F>
-std::string parameter_of(F&& f) {
-  try {
-    f();
-  } catch (const core::InvalidInput& e) {
-    return e.parameter();
-  }
-  return "none";
-}
+using odilab::test::parameter_of;
 
 /// The whole file as text (empty when it cannot be read).
 inline std::string read_text(const std::filesystem::path& file) {

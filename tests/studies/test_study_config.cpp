@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/parameter_of.hpp"
 #include "odilab/core/error.hpp"
 #include "odilab/studies/arm_study.hpp"
 #include "odilab/studies/study_config.hpp"
@@ -14,15 +15,7 @@ namespace {
 
 using testing::Scratch;
 
-template <typename F>
-std::string parameter_of(F&& f) {
-  try {
-    f();
-  } catch (const core::InvalidInput& e) {
-    return e.parameter();
-  }
-  return "none";
-}
+using odilab::test::parameter_of;
 
 TEST(StudyConfig, EveryParameterReadsBackWhatGetWrites) {
   for (StudyKind kind : {StudyKind::kArmCollision, StudyKind::kArmVelocityBound}) {
