@@ -4,17 +4,15 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "../support/command_lines.hpp"
 #include "dense_kernels.hpp"
 #include "odilab/controller/qp/solver.hpp"
 
@@ -164,17 +162,11 @@ TEST(QpKernels, AvxObjectDefinesOnlyItsKernels) {
     GTEST_SKIP() << "nm is not available";
   }
   ASSERT_TRUE(std::filesystem::exists(object)) << object;
-  const std::string command = "nm --defined-only -C " + object;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), &pclose);
-  ASSERT_NE(pipe, nullptr);
+  const auto lines = odilab::test::command_lines("nm --defined-only -C " + object);
+  ASSERT_TRUE(lines.has_value());
   std::vector<std::string> kernels;
   std::vector<std::string> offending;
-  std::array<char, 4096> line{};
-  while (std::fgets(line.data(), static_cast<int>(line.size()), pipe.get()) != nullptr) {
-    std::string text(line.data());
-    while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) {
-      text.pop_back();
-    }
+  for (const std::string& text : *lines) {
     // "ADDRESS TYPE NAME": a lower-case type is a local symbol, which no other object sees.
     const std::size_t type_at = text.find(' ');
     if (type_at == std::string::npos || type_at + 3 > text.size()) {

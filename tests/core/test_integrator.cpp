@@ -1,5 +1,6 @@
 // Tests of odilab::core::Integrator against closed-form solutions, for every method.
 
+#include "../support/command_lines.hpp"
 #include "odilab/core/error.hpp"
 #include "odilab/core/integrator.hpp"
 
@@ -8,11 +9,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
-#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -458,17 +457,11 @@ TEST(IntegratorLinkageTest, CoreLibraryExportsNoSundialsSymbol) {
     GTEST_SKIP() << "nm is not available";
   }
   ASSERT_TRUE(std::filesystem::exists(library)) << library;
-  const std::string command = "nm -D " + library;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), &pclose);
-  ASSERT_NE(pipe, nullptr);
+  const auto lines = test::command_lines("nm -D " + library);
+  ASSERT_TRUE(lines.has_value());
   std::vector<std::string> offending;
   long symbols = 0;
-  std::array<char, 4096> line{};
-  while (std::fgets(line.data(), static_cast<int>(line.size()), pipe.get()) != nullptr) {
-    std::string text(line.data());
-    while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) {
-      text.pop_back();
-    }
+  for (const std::string& text : *lines) {
     const std::string name = text.substr(text.find_last_of(' ') + 1);
     ++symbols;
     for (const char* prefix : {"N_V", "CVode", "ARKStep", "ERKStep", "SUN"}) {

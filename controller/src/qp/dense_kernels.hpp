@@ -1,7 +1,7 @@
 #pragma once
 
-// The level-2 kernels of the active-set solver's factorisation (column-major, leading
-// dimension ld), in two builds of one source: `baseline` for every x86-64 CPU (SSE2, as the
+// The level-2 and width-4 blocked kernels of the active-set solver's factorisation (column-major,
+// leading dimension ld), in two builds of one source: `baseline` for every x86-64 CPU (SSE2, as the
 // rest of the library) and `avx2` with AVX2 and FMA for the CPUs that have them, chosen
 // once at run time (select()). Eigen's own kernels stay SSE2 in a portable build; these
 // loops are the ones that dominate a solve whose H changes every tick (entering the warm
