@@ -3,12 +3,14 @@
 "Scaling").
 
 A discrete-event simulation of the distributed journal (studies/src/sweep_journal_distributed.cpp)
-as it is written: rank 0 serves chunks of `chunk * threads` cases in case order to whichever
-rank asks first, each request costing it `service` seconds (serialised: rank 0 is one MPI
-thread), and computes chunks itself; a rank's chunk takes the sum of its case times divided by
-its threads (parallel_for_chunks balances a chunk within a rank); the journal is appended at
-`bytes_per_case * cases/s`. The case times are drawn (with replacement, seeded) from a
-measured distribution (bench/studies/sweep_case_times), scaled to a workload's mean.
+as it is written: rank 0 serves chunks of up to `chunk * threads` cases in case order (smaller
+near the end of the queue) to whichever rank asks first, each request costing it `service`
+seconds (serialised: rank 0 is one MPI thread), each remote rank holding one chunk in hand
+beyond the one it computes, and computes chunks itself; a rank's chunk takes the sum of its
+case times divided by its threads (parallel_for_chunks balances a chunk within a rank); the
+journal is appended at `bytes_per_case * cases/s`. The case times are drawn (with replacement,
+seeded) from a measured distribution (bench/studies/sweep_case_times), scaled to a workload's
+mean.
 
 Before its first case every rank reads and checks every case of the sweep
 (scenario_sweep.cpp: read_scenario of each case, the robot read once): `setup` seconds per
@@ -27,30 +29,79 @@ import sys
 
 
 def chunk_of(cases, ranks, threads):
-    # The default of sweep_journal_distributed.cpp: clamp(cases / (ranks * threads * 32), 1, 256).
+    # The largest chunk of sweep_journal_distributed.cpp: clamp(cases / (ranks * threads * 32),
+    # 1, 256) cases per thread.
     return max(1, min(256, cases // (ranks * threads * 32)))
 
 
 def makespan(times, ranks, threads, service):
-    """Completion time of the whole batch under the work queue."""
+    """Completion time of the whole batch under the work queue.
+
+    As sweep_journal_distributed.cpp runs it: chunks shrink near the end of the queue (at most
+    the remaining cases over 2 T per thread, T the threads of the job); rank 0's compute thread
+    takes its chunks directly; a remote rank asks for two chunks at the start and, each time it
+    finishes one, sends it back with a request for the next, so that the answer (served after
+    the earlier requests, `service` seconds each) arrives while it computes the chunk in hand.
+    """
     cases = len(times)
-    chunk = chunk_of(cases, ranks, threads) * threads
-    starts = [0.0] * ranks  # when each rank next asks
-    heap = [(0.0, r) for r in range(ranks)]
-    heapq.heapify(heap)
-    rank0_free = 0.0  # rank 0's MPI thread: requests are served one after the other
+    total_threads = ranks * threads
+    largest = chunk_of(cases, ranks, threads)
     nxt = 0
+
+    def take():
+        nonlocal nxt
+        if nxt >= cases:
+            return None
+        per_thread = max(1, min(largest, (cases - nxt) // (2 * total_threads)))
+        begin = nxt
+        nxt = min(cases, nxt + per_thread * threads)
+        return sum(times[begin:nxt]) / threads
+
+    rank0_free = 0.0  # rank 0's MPI thread: requests are served one after the other
+    events = []  # (time, order, kind, rank): kind "free" (finished a chunk) or "answer"
+    order = 0
+    in_hand = [[] for _ in range(ranks)]
+    busy = [False] * ranks
     end = 0.0
-    while nxt < cases:
-        t, r = heapq.heappop(heap)
-        if r != 0:  # a remote request waits for rank 0's thread
-            t = max(t, rank0_free) + service
-            rank0_free = t
-        work = sum(times[nxt:nxt + chunk]) / threads
-        nxt += chunk
-        done = t + work
-        end = max(end, done)
-        heapq.heappush(heap, (done, r))
+
+    def push(t, kind, r):
+        nonlocal order
+        heapq.heappush(events, (t, order, kind, r))
+        order += 1
+
+    def serve(t, r, wanted):
+        nonlocal rank0_free
+        rank0_free = max(t, rank0_free) + service
+        push(rank0_free, ("answer", wanted), r)
+
+    def start(t, r):
+        nonlocal end
+        if in_hand[r] and not busy[r]:
+            work = in_hand[r].pop(0)
+            busy[r] = True
+            end = max(end, t + work)
+            push(t + work, ("free", 0), r)
+
+    push(0.0, ("free", 0), 0)
+    for r in range(1, ranks):
+        serve(0.0, r, 2)
+    while events:
+        t, _, (kind, wanted), r = heapq.heappop(events)
+        if kind == "answer":
+            for _ in range(wanted):
+                work = take()
+                if work is not None:
+                    in_hand[r].append(work)
+            start(t, r)
+            continue
+        busy[r] = False
+        if r == 0:
+            work = take()
+            if work is not None:
+                in_hand[0].append(work)
+        else:
+            serve(t, r, 1)
+        start(t, r)
     return end
 
 

@@ -4,11 +4,15 @@
 // until every earlier case is in, and are appended in case order, so that the files are the
 // same bytes as a single-process run. See docs/sweep.md, "MPI".
 //
-// Protocol (ProcessGroup messages; text payloads):
-//   worker -> 0  kRequest  "BEGIN END THREADS\n" + the CSV lines of cases BEGIN..END-1 (the
-//                          worker's last chunk; BEGIN = END on the first request);
-//   0 -> worker  kAssign   "BEGIN END" (the next chunk) or "stop";
-//   worker -> 0  kFailure  "BEGIN END\n" + the exception's message (a case threw);
+// Protocol (ProcessGroup messages; text payloads). Every request gets exactly one answer.
+//   worker -> 0  kRequest  "BEGIN END THREADS WANT\n" + the CSV lines of cases BEGIN..END-1
+//                          (the worker's last chunk; BEGIN = END on the first request, which
+//                          wants 2 chunks: one to compute, one in hand; later ones want 1, or
+//                          0 after a "stop"); "0 0 THREADS 0 1\n" when interrupted: it
+//                          gives back the chunk it holds;
+//   0 -> worker  kAssign   "B1 E1 [B2 E2]" (up to WANT chunks) or "stop" (none left);
+//   worker -> 0  kFailure  "BEGIN END\n" + the exception's message (a case threw), answered
+//                          by "stop";
 //   every rank   broadcast "run FIRST" / "complete" / "refused" before the run, and
 //                "DONE COMPLETE\nFAILURE" after it (rank 0's outcome).
 
@@ -19,11 +23,14 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdlib>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "journal_files.hpp"
 #include "odilab/core/error.hpp"
@@ -55,10 +62,11 @@ std::string compute(const Rows& rows, std::size_t begin, std::size_t end, unsign
   return out;
 }
 
-/// Test hook: ODILAB_TEST_KILL_RANK=R:N makes rank R kill itself (SIGKILL, as a node failure
-/// would) after computing its N-th chunk, before sending it.
-bool killed_by_test_hook(int rank, int chunks_done) {
-  const char* hook = std::getenv("ODILAB_TEST_KILL_RANK");
+/// Test hooks, `NAME=R:N`: true on rank R from its N-th chunk on. ODILAB_TEST_KILL_RANK makes
+/// the rank kill itself (SIGKILL, as a node failure would) after computing that chunk, before
+/// sending it; ODILAB_TEST_THROW_RANK makes that chunk throw, as a failing case would.
+bool test_hook(const char* name, int rank, int chunk) {
+  const char* hook = std::getenv(name);
   if (hook == nullptr) {
     return false;
   }
@@ -67,35 +75,88 @@ bool killed_by_test_hook(int rank, int chunks_done) {
   if (std::sscanf(hook, "%d:%d", &r, &n) != 2) {  // NOLINT(cert-err34-c): a test hook
     return false;
   }
-  return r == rank && chunks_done >= n;
+  return r == rank && chunk >= n;
 }
 
+/// The chunks of an assignment "B1 E1 [B2 E2]" ("stop": none).
+std::vector<std::pair<std::size_t, std::size_t>> parse_assignment(const std::string& text) {
+  std::vector<std::pair<std::size_t, std::size_t>> chunks;
+  if (text == "stop") {
+    return chunks;
+  }
+  std::istringstream in(text);
+  std::size_t begin = 0;
+  std::size_t end = 0;
+  while (in >> begin >> end) {
+    chunks.emplace_back(begin, end);
+  }
+  return chunks;
+}
+
+/// A rank other than 0. It keeps one chunk in hand beyond the one it computes: its first
+/// request asks for two, and each later one (the lines of a finished chunk) for the next, so
+/// that rank 0's answer arrives while the worker computes and rank 0 may poll slowly. Every
+/// request gets exactly one answer (chunks, or "stop": none left). Interrupted (Ctrl-C,
+/// SIGTERM), it finishes the chunk it computes and gives back the one in hand.
 void worker(const Rows& rows, const JournalOptions& options, const ProcessGroup& group) {
   const unsigned threads = core::resolve_thread_count(options.threads);
-  group.send(0, MessageTag::kRequest, fmt::format("0 0 {}\n", threads));
-  int chunks = 0;
-  while (true) {
+  const core::CancellationToken& cancel =
+      options.cancel != nullptr ? *options.cancel : core::interrupt_token();
+  std::deque<std::pair<std::size_t, std::size_t>> queue;
+  bool pending = true;  // a request waits for its answer
+  bool stopped = false;
+  const auto collect = [&] {
     std::string text;
     group.receive(MessageTag::kAssign, text, 0);
-    if (text == "stop") {
+    pending = false;
+    const auto chunks = parse_assignment(text);
+    stopped = stopped || chunks.empty();
+    queue.insert(queue.end(), chunks.begin(), chunks.end());
+  };
+  group.send(0, MessageTag::kRequest, fmt::format("0 0 {} 2\n", threads));
+  int chunks_done = 0;
+  while (true) {
+    if (queue.empty() && pending) {
+      collect();
+    }
+    if (queue.empty()) {
+      return;  // "stop" received and nothing left in hand
+    }
+    if (cancel.requested()) {
+      if (pending) {
+        collect();
+      }
+      group.send(0, MessageTag::kRequest, fmt::format("0 0 {} 0 1\n", threads));
+      pending = true;
+      collect();  // "stop"
       return;
     }
-    std::size_t begin = 0;
-    std::size_t end = 0;
-    std::istringstream(text) >> begin >> end;
+    const auto [begin, end] = queue.front();
+    queue.pop_front();
     std::string lines;
     try {
+      if (test_hook("ODILAB_TEST_THROW_RANK", group.rank(), chunks_done + 1)) {
+        throw std::runtime_error("ODILAB_TEST_THROW_RANK");
+      }
       lines = compute(rows, begin, end, threads);
     } catch (const std::exception& e) {
+      if (pending) {
+        collect();
+      }
       group.send(0, MessageTag::kFailure, fmt::format("{} {}\n{}", begin, end, e.what()));
-      std::string stop;
-      group.receive(MessageTag::kAssign, stop, 0);
+      pending = true;
+      collect();  // "stop"
       return;
     }
-    if (killed_by_test_hook(group.rank(), ++chunks)) {
+    if (test_hook("ODILAB_TEST_KILL_RANK", group.rank(), ++chunks_done)) {
       std::raise(SIGKILL);
     }
-    group.send(0, MessageTag::kRequest, fmt::format("{} {} {}\n", begin, end, threads) + lines);
+    if (pending) {
+      collect();  // usually arrived long ago
+    }
+    group.send(0, MessageTag::kRequest,
+               fmt::format("{} {} {} {}\n", begin, end, threads, stopped ? 0 : 1) + lines);
+    pending = true;
   }
 }
 
@@ -118,23 +179,39 @@ struct Coordinator {
   std::string failure;
   bool local_done = false;
 
-  std::size_t chunk_per_thread(std::size_t remaining) const {
+  std::size_t largest_chunk = 1;  // cases per thread, set by run()
+
+  /// Threads over all ranks (each rank is assumed to run as many as this one).
+  std::size_t threads_of_job() const {
+    return std::size_t{core::resolve_thread_count(options.threads)} *
+           static_cast<std::size_t>(group.size());
+  }
+
+  /// Cases per thread of the chunks of a run of `cases`: --chunk, or clamp(cases / (32 T), 1,
+  /// 256) for T threads over all ranks.
+  std::size_t chunk_per_thread(std::size_t cases) const {
     if (options.chunk != 0) {
       return options.chunk;
     }
-    const std::size_t threads = std::size_t{core::resolve_thread_count(options.threads)} *
-                                static_cast<std::size_t>(group.size());
-    return std::clamp<std::size_t>(remaining / (threads * 32), 1, 256);
+    return std::clamp<std::size_t>(cases / (threads_of_job() * 32), 1, 256);
   }
 
   /// The next chunk for a rank with `threads` threads, or begin == end when there is none.
-  std::pair<std::size_t, std::size_t> take(unsigned threads, std::size_t chunk) {
+  /// Without --chunk the chunks shrink near the end of the queue (guided): at most the
+  /// remaining cases over 2 T per thread, so that the ranks finish within about one case of
+  /// each other instead of one whole chunk.
+  std::pair<std::size_t, std::size_t> take(unsigned threads) {
     const std::lock_guard<std::mutex> lock(mutex);
     if (stop_assigning || next >= spec.cases) {
       return {next, next};
     }
+    std::size_t per_thread = largest_chunk;
+    if (options.chunk == 0) {
+      per_thread =
+          std::clamp<std::size_t>((spec.cases - next) / (2 * threads_of_job()), 1, largest_chunk);
+    }
     const std::size_t begin = next;
-    next = std::min(spec.cases, next + chunk * threads);
+    next = std::min(spec.cases, next + per_thread * threads);
     return {begin, next};
   }
 
@@ -153,14 +230,14 @@ struct Coordinator {
     outcome.cases = spec.cases;
     outcome.resumed = first;
     next = first;
-    const std::size_t chunk = chunk_per_thread(spec.cases - first);
+    largest_chunk = chunk_per_thread(spec.cases - first);
     core::CancellationToken& cancel =
         options.cancel != nullptr ? *options.cancel : core::interrupt_token();
     const unsigned threads = core::resolve_thread_count(options.threads);
 
     std::thread local([&] {
       while (true) {
-        const auto [begin, end] = take(threads, chunk);
+        const auto [begin, end] = take(threads);
         if (begin == end) {
           break;
         }
@@ -180,11 +257,11 @@ struct Coordinator {
     core::ProgressBar progress(spec.name, spec.cases - first, options.progress, "cases");
     std::size_t appended = first;
     int remote = group.size() - 1;
-    std::map<int, std::pair<std::size_t, std::size_t>> in_flight;
+    std::map<int, std::vector<std::pair<std::size_t, std::size_t>>> in_flight;  // per rank
     auto last_sync = Clock::now();
     std::optional<Clock::time_point> cancelled_at;
     constexpr std::chrono::microseconds kFirstIdleSleep{50};
-    constexpr std::chrono::microseconds kLongestIdleSleep{400};
+    constexpr std::chrono::microseconds kLongestIdleSleep{2000};
     std::chrono::microseconds idle_sleep = kFirstIdleSleep;
     while (true) {
       if (cancel.requested() && !cancelled_at) {
@@ -195,8 +272,10 @@ struct Coordinator {
           // Interrupted (Ctrl-C, or mpirun ending the job because a rank died): say now what
           // is running where, in case the job is killed before the answers come.
           std::string running;
-          for (const auto& [rank, range] : in_flight) {
-            running += fmt::format(" {}..{} on rank {};", range.first, range.second - 1, rank);
+          for (const auto& [rank, ranges] : in_flight) {
+            for (const auto& [begin, end] : ranges) {
+              running += fmt::format(" {}..{} on rank {};", begin, end - 1, rank);
+            }
           }
           fmt::print(stderr, "odilab sweep: stopping; cases {} are in the journal, running:{}\n",
                      appended, running);
@@ -213,25 +292,38 @@ struct Coordinator {
         std::size_t begin = 0;
         std::size_t end = 0;
         unsigned worker_threads = 1;
-        std::istringstream(message.substr(0, newline)) >> begin >> end >> worker_threads;
-        in_flight.erase(from);
+        unsigned wanted = 1;
+        unsigned gives_back = 0;
+        std::istringstream(message.substr(0, newline)) >> begin >> end >> worker_threads >>
+            wanted >> gives_back;
+        auto& ranges = in_flight[from];
+        if (gives_back != 0) {
+          ranges.clear();  // interrupted: the chunks it held will not be computed
+        }
         if (tag == MessageTag::kFailure) {
+          ranges.clear();
           fail(begin, end, message.substr(newline + 1), from);
           group.send(from, MessageTag::kAssign, "stop");
           --remote;
           continue;
         }
         if (begin < end) {
+          std::erase(ranges, std::pair{begin, end});
           const std::lock_guard<std::mutex> lock(mutex);
           ready[begin] = {end, message.substr(newline + 1)};
         }
-        const auto [b, e] = take(std::max(1U, worker_threads), chunk);
-        if (b < e) {
-          in_flight[from] = {b, e};
-          group.send(from, MessageTag::kAssign, fmt::format("{} {}", b, e));
-        } else {
-          group.send(from, MessageTag::kAssign, "stop");
-          --remote;
+        std::string assignment;
+        for (unsigned k = 0; k < std::min(wanted, 2U); ++k) {
+          const auto [b, e] = take(std::max(1U, worker_threads));
+          if (b == e) {
+            break;
+          }
+          ranges.emplace_back(b, e);
+          assignment += fmt::format("{}{} {}", assignment.empty() ? "" : " ", b, e);
+        }
+        group.send(from, MessageTag::kAssign, assignment.empty() ? "stop" : assignment);
+        if (assignment.empty() && ranges.empty()) {
+          --remote;  // nothing in hand and nothing more to come: this rank has finished
         }
       }
       // Append what is now contiguous.
@@ -283,10 +375,11 @@ struct Coordinator {
                    appended);
         group.abort(1);
       }
-      // Idle: poll again after a sleep that doubles from 50 us to 400 us while nothing comes.
+      // Idle: poll again after a sleep that doubles from 50 us to 2 ms while nothing comes.
       // On bench/studies/sweep_ranks.sh's sweep (2 ranks, 9.2 s of cases) polling every 50 us
-      // cost 1.6 s of CPU beyond the cases, the backoff 0.5 s; 400 us stays well below a case
-      // (>= 2 ms), so a request waits little.
+      // cost 1.6 s of CPU beyond the cases, a backoff to 400 us 0.5 s. A worker computes its
+      // chunk in hand while its request waits (>= one case, >= 2 ms), so the wait costs it
+      // nothing.
       if (busy) {
         idle_sleep = kFirstIdleSleep;
       } else {

@@ -40,17 +40,11 @@ inline std::filesystem::path odilab_binary() {
   return std::filesystem::path(ODILAB_BINARY_DIR) / "bin" / "odilab";
 }
 
-/// Runs `prefix` (e.g. "mpirun -n 2") then bin/odilab with `args` in `dir`.
-inline CliRun run_command(const std::string& prefix, const std::vector<std::string>& args,
-                          const Scratch& dir) {
-  std::string command = "cd " + shell_quote(dir.path().string()) + " && " + prefix +
-                        (prefix.empty() ? "" : " ") + shell_quote(odilab_binary().string());
-  for (const auto& a : args) {
-    command += ' ';
-    command += shell_quote(a);
-  }
-  command += " >" + shell_quote((dir / "stdout").string()) + " 2>" +
-             shell_quote((dir / "stderr").string()) + " </dev/null";
+/// Runs the /bin/sh `script` in `dir`, its output captured.
+inline CliRun run_shell(const std::string& script, const Scratch& dir) {
+  const std::string command = "cd " + shell_quote(dir.path().string()) + " && { " + script +
+                              "\n} >" + shell_quote((dir / "stdout").string()) + " 2>" +
+                              shell_quote((dir / "stderr").string()) + " </dev/null";
   const int status = std::system(command.c_str());
   CliRun r;
   r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -59,6 +53,18 @@ inline CliRun run_command(const std::string& prefix, const std::vector<std::stri
   std::filesystem::remove(dir / "stdout");
   std::filesystem::remove(dir / "stderr");
   return r;
+}
+
+/// Runs `prefix` (e.g. "mpirun -n 2") then bin/odilab with `args` in `dir`.
+inline CliRun run_command(const std::string& prefix, const std::vector<std::string>& args,
+                          const Scratch& dir) {
+  std::string command =
+      prefix + (prefix.empty() ? "" : " ") + shell_quote(odilab_binary().string());
+  for (const auto& a : args) {
+    command += ' ';
+    command += shell_quote(a);
+  }
+  return run_shell(command, dir);
 }
 
 /// bin/odilab with `args` in `dir`.

@@ -26,10 +26,13 @@ namespace fs = std::filesystem;
 using odilab::studies::testing::CliRun;
 using odilab::studies::testing::mpirun;
 using odilab::studies::testing::odilab;
+using odilab::studies::testing::odilab_binary;
 using odilab::studies::testing::read_csv_table;
 using odilab::studies::testing::read_text;
 using odilab::studies::testing::run_command;
+using odilab::studies::testing::run_shell;
 using odilab::studies::testing::Scratch;
+using odilab::studies::testing::shell_quote;
 
 /// 2 formulations x 2 noise levels of arm_collision, 0.8 s each.
 const char* kScenarioSweep = R"(# a scenario sweep
@@ -240,6 +243,75 @@ TEST_F(MpiSweep, AKilledRankLeavesAJournalThatResumesToTheSameBytes) {
   EXPECT_LT(kept, 2000U);
   // Rank 0 named what was running when the job was torn down.
   EXPECT_NE(killed.err.find("on rank 1"), std::string::npos) << killed.err;
+  const CliRun resumed = run_command(
+      mpirun(2),
+      {"sweep", "--config", "big.ini", "--out", "two", "--threads", "1", "--progress", "never"},
+      dir);
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find(std::to_string(kept) + " resumed"), std::string::npos) << resumed.out;
+  EXPECT_EQ(read_text(dir / "two" / "sweep.csv"), read_text(dir / "one" / "sweep.csv"));
+}
+
+TEST_F(MpiSweep, ACaseThatThrowsIsNamedAndTheJournalKeepsEveryCaseBeforeIt) {
+  const Scratch dir;
+  dir.write("s.ini", kScalarSweep);
+  ASSERT_EQ(odilab({"sweep", "--config", "s.ini", "--out", "one", "--progress", "never"}, dir).code,
+            0);
+  // Rank 1's second chunk throws while it holds the answer to its last request (the pipelined
+  // worker must collect it before its failure is answered); one-case chunks: rank 0 keeps
+  // taking work meanwhile.
+  const CliRun failed =
+      run_command("ODILAB_TEST_THROW_RANK=1:2 " + mpirun(2, "-x ODILAB_TEST_THROW_RANK"),
+                  {"sweep", "--config", "s.ini", "--out", "two", "--threads", "1", "--chunk", "1",
+                   "--progress", "never"},
+                  dir);
+  EXPECT_EQ(failed.code, 1) << failed.err;
+  const std::string said = "(on rank 1) failed: ODILAB_TEST_THROW_RANK";
+  const std::size_t at = failed.err.find(said);
+  ASSERT_NE(at, std::string::npos) << failed.err;
+  const std::size_t of = failed.err.rfind("a case of ", at);
+  ASSERT_NE(of, std::string::npos) << failed.err;
+  const std::size_t first_failed = std::stoul(failed.err.substr(of + 10));
+  // Every case before the failed one is in the journal, as the one-process run wrote it.
+  const std::string one = read_text(dir / "one" / "sweep.csv");
+  const std::string kept = read_text(dir / "two" / "sweep.csv.partial");
+  std::size_t end_of_kept = 0;
+  for (std::size_t line = 0; line <= first_failed; ++line) {  // the header and the cases
+    end_of_kept = one.find('\n', end_of_kept) + 1;
+  }
+  EXPECT_EQ(kept, one.substr(0, end_of_kept));
+  const CliRun resumed = run_command(
+      mpirun(2),
+      {"sweep", "--config", "s.ini", "--out", "two", "--threads", "1", "--progress", "never"}, dir);
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find(std::to_string(first_failed) + " resumed"), std::string::npos)
+      << resumed.out;
+  EXPECT_EQ(read_text(dir / "two" / "sweep.csv"), one);
+}
+
+TEST_F(MpiSweep, AnInterruptStopsEveryRankAndTheJournalResumesToTheSameBytes) {
+  const Scratch dir;
+  std::string config = kScalarSweep;
+  config.replace(config.find("seed = 1:25:25"), 14, "seed = 1:125:125");
+  config.replace(config.find("t_end = 0.5"), 11, "t_end = 600");  // 500 cases, 4 s
+  dir.write("big.ini", config);
+  ASSERT_EQ(
+      odilab({"sweep", "--config", "big.ini", "--out", "one", "--progress", "never"}, dir).code, 0);
+  // SIGTERM (what Ctrl-C is to odilab; a background job of a script ignores SIGINT) to mpirun,
+  // which forwards it to both ranks, once the journal holds 20 cases.
+  const std::string command =
+      mpirun(2) + " " + shell_quote(odilab_binary().string()) +
+      " sweep --config big.ini --out two --threads 1 --chunk 2 --progress never & job=$!; "
+      "while [ \"$( (wc -l < two/sweep.csv.partial) 2>/dev/null || echo 0)\" -lt 21 ]; do "
+      "sleep 0.05; done; kill -TERM $job; wait $job";
+  const CliRun interrupted = run_shell(command, dir);
+  // The ranks exit 130; mpirun, signalled itself, exits 1.
+  EXPECT_NE(interrupted.code, 0) << interrupted.err;
+  EXPECT_NE(interrupted.err.find("interrupted: kept"), std::string::npos) << interrupted.err;
+  ASSERT_TRUE(fs::exists(dir / "two" / "sweep.csv.partial")) << interrupted.err;
+  const std::size_t kept = read_csv_table(dir / "two" / "sweep.csv.partial").rows.size();
+  EXPECT_GE(kept, 20U);
+  EXPECT_LT(kept, 500U);
   const CliRun resumed = run_command(
       mpirun(2),
       {"sweep", "--config", "big.ini", "--out", "two", "--threads", "1", "--progress", "never"},
