@@ -94,6 +94,21 @@ SimulationRecorder::SimulationRecorder(const Simulation& simulation) : simulatio
       columns.emplace_back(c);
     }
   }
+  // Per foot: the ground's wrench at the foot frame's origin (world frame), and with unilateral
+  // contacts the centre of pressure, |f_t| / f_n and whether a corner touches.
+  const bool unilateral = sim.settings().plant.contacts.model == plants::ContactModel::kUnilateral;
+  for (int i = 0; i < sim.plant().contact_count(); ++i) {
+    const std::string& foot = sim.settings().plant.contacts.feet[static_cast<std::size_t>(i)];
+    for (const char* c :
+         {"torque_x_Nm", "torque_y_Nm", "torque_z_Nm", "force_x_N", "force_y_N", "force_z_N"}) {
+      columns.push_back(fmt::format("{}_{}", foot, c));
+    }
+    if (unilateral) {
+      for (const char* c : {"cop_x_m", "cop_y_m", "cop_z_m", "ft_over_fn_1", "in_contact"}) {
+        columns.push_back(fmt::format("{}_{}", foot, c));
+      }
+    }
+  }
   // Per group: the smallest true margin of its rows this tick (e.g. the collision distance
   // minus delta_min over every checked link).
   for (std::size_t g = 0; g < sim.group_names().size(); ++g) {
@@ -163,6 +178,21 @@ void SimulationRecorder::append_row(std::string& out) const {
     put(sim.base_estimation_error().position_m);
     put(sim.base_estimation_error().orientation_rad);
     put(sim.base_estimation_error().velocity_mps);
+  }
+  const std::vector<core::Vector6d>& wrenches = sim.contact_wrenches();
+  const std::vector<plants::FootContact>& feet = sim.foot_contacts();
+  for (std::size_t i = 0; i < wrenches.size(); ++i) {
+    for (const double x : wrenches[i]) {
+      put(x);
+    }
+    if (i < feet.size()) {
+      const plants::FootContact& c = feet[i];
+      put(c.centre_of_pressure_m.x());
+      put(c.centre_of_pressure_m.y());
+      put(c.centre_of_pressure_m.z());
+      put(c.tangential_ratio);
+      put(c.in_contact ? 1L : 0L);
+    }
   }
   for (std::size_t g = 0; g < sim.group_names().size(); ++g) {
     double smallest = kInf;

@@ -25,6 +25,7 @@
 #include "odilab/core/error.hpp"
 #include "odilab/core/json_writer.hpp"
 #include "odilab/plants/simbody_robot_model.hpp"
+#include "odilab/plants/unilateral_contact.hpp"
 #include "odilab/studies/bound_schedule.hpp"
 #include "odilab/studies/scenario_schema.hpp"
 #include "odilab/studies/vector_schedule.hpp"
@@ -107,6 +108,42 @@ core::CollisionShape obstacle_shape(const ObstacleSpec& o) {
   return s;
 }
 
+/// The unilateral model's parameters (contacts section) and soles (the robot preset's, one per
+/// foot of `contacts.feet`); checked here so that an error names the scenario key.
+void unilateral_contacts(const ConfigValues& c, const RobotPreset& robot,
+                         plants::ContactParameters& contacts) {
+  plants::UnilateralContactParameters& u = contacts.unilateral;
+  u.soles.clear();
+  for (const std::string& frame : contacts.feet) {
+    const auto foot = std::find_if(robot.feet.begin(), robot.feet.end(),
+                                   [&](const Foot& f) { return f.frame == frame; });
+    if (foot == robot.feet.end()) {
+      throw core::InvalidInput("contacts.feet", frame,
+                               fmt::format("a foot with a sole in the robot's preset ({})",
+                                           robot.file.filename().string()))
+          .located(c.has("feet") ? c.where("feet") : c.where());
+    }
+    const Sole& sole = foot->sole;
+    u.soles.push_back({sole.x_min, sole.x_max, sole.y_min, sole.y_max, sole.z});
+  }
+  u.ground_height_m = c.number("ground_height");
+  u.sphere_radius_m = c.number("sphere_radius");
+  u.stiffness_n_per_m2 = c.number("surface_stiffness");
+  u.dissipation_s_per_m = c.number("dissipation");
+  u.static_friction = c.number("static_friction");
+  u.dynamic_friction = c.number("dynamic_friction");
+  u.viscous_friction_s_per_m = c.number("viscous_friction");
+  u.transition_velocity_mps = c.number("transition_velocity");
+  if (u.dynamic_friction > u.static_friction) {
+    throw core::InvalidInput(
+        c.name_of("dynamic_friction"), fmt::format("{}", u.dynamic_friction),
+        fmt::format("a number in [0, static_friction = {}]", u.static_friction))
+        .located(c.where("dynamic_friction"));
+  }
+  located("contacts", c.where(),
+          [&] { plants::validate_unilateral_contact(u, contacts.feet.size()); });
+}
+
 std::string group_unit(const ItemType& type) {
   return type.velocity_rows ? type.unit + "/s" : type.unit;
 }
@@ -186,6 +223,7 @@ struct ScenarioRun::Impl {
   plants::ServoParameters servo_parameters() const;
   void add_tasks(Simulation& sim, const core::RobotModel& model);
   void add_constraints(Simulation& sim, core::RobotModel& model);
+  void place_on_the_ground(const plants::ContactParameters& contacts, core::RobotModel& model);
   void add_contacts(Simulation& sim);
   void check_initial_margins(Simulation& sim);
   void before_tick(double t);
@@ -328,9 +366,10 @@ void ScenarioRun::Impl::build() {
     const ConfigValues& c = s.contacts;
     const std::string& model = c.text("model");
     plants::ContactParameters& contacts = settings.plant.contacts;
-    contacts.model = model == "weld"        ? plants::ContactModel::kWeld
-                     : model == "compliant" ? plants::ContactModel::kCompliant
-                                            : plants::ContactModel::kNone;
+    contacts.model = model == "weld"         ? plants::ContactModel::kWeld
+                     : model == "compliant"  ? plants::ContactModel::kCompliant
+                     : model == "unilateral" ? plants::ContactModel::kUnilateral
+                                             : plants::ContactModel::kNone;
     if (contacts.model != plants::ContactModel::kNone) {
       if (c.has("feet")) {
         contacts.feet = c.list("feet");
@@ -344,6 +383,21 @@ void ScenarioRun::Impl::build() {
     contacts.damping_ns_per_m = c.number("damping");
     contacts.rotational_stiffness_nm_per_rad = c.number("rotational_stiffness");
     contacts.rotational_damping_nms_per_rad = c.number("rotational_damping");
+    if (contacts.model == plants::ContactModel::kUnilateral) {
+      unilateral_contacts(c, s.robot, contacts);
+    }
+    plants::AnkleFlexibility& ankle = settings.plant.ankle;
+    ankle.enabled = c.flag("ankle_flexibility");
+    ankle.stiffness_nm_per_rad = c.number("ankle_stiffness");
+    ankle.damping_nms_per_rad = c.number("ankle_damping");
+    ankle.sole_mass_kg = c.number("ankle_sole_mass");
+    ankle.sole_gyration_radius_m = c.number("ankle_sole_gyration_radius");
+    if (ankle.enabled && contacts.model == plants::ContactModel::kNone) {
+      throw core::InvalidInput(c.name_of("ankle_flexibility"), "1 with contacts.model none",
+                               "a contact model (weld, compliant or unilateral): the bushing "
+                               "joins each sole to its ankle")
+          .located(c.where("ankle_flexibility"));
+    }
   }
   const ConfigValues& sensor = s.sensor;
   settings.sensor.noise_sigma_m = sensor.number("noise_sigma");
@@ -392,12 +446,36 @@ void ScenarioRun::Impl::build() {
   Simulation& sim = *simulation;
   core::RobotModel& model = sim.model();
   model.set_state(q0, Eigen::VectorXd::Zero(model.nv()));
+  if (settings.plant.contacts.model == plants::ContactModel::kUnilateral &&
+      !s.initial_state.has("base_position")) {
+    place_on_the_ground(settings.plant.contacts, model);
+  }
   add_contacts(sim);
   add_tasks(sim, model);
   add_constraints(sim, model);
   sim.reset(q0, Eigen::VectorXd::Zero(model.nv()));
   check_initial_margins(sim);
   event_done.assign(s.events.size(), false);
+}
+
+void ScenarioRun::Impl::place_on_the_ground(const plants::ContactParameters& contacts,
+                                            core::RobotModel& model) {
+  // Unilateral feet start touching the ground: the base moves along the ground normal n until
+  // the lowest sole corner (the lowest point of its sphere) is on the plane n . p = h.
+  const plants::UnilateralContactParameters& u = contacts.unilateral;
+  const Eigen::Vector3d n = u.ground_normal.normalized();
+  double lowest = kInf;
+  for (std::size_t i = 0; i < contacts.feet.size(); ++i) {
+    const Eigen::Isometry3d pose = model.frame_pose(model.frame_index(contacts.feet[i]));
+    const plants::SoleRectangle& sole = u.soles[i];
+    for (const double x : {sole.x_min, sole.x_max}) {
+      for (const double y : {sole.y_min, sole.y_max}) {
+        lowest = std::min(lowest, n.dot(pose * Eigen::Vector3d(x, y, sole.z)));
+      }
+    }
+  }
+  q0.segment<3>(4) -= (lowest - u.ground_height_m) * n;
+  model.set_state(q0, Eigen::VectorXd::Zero(model.nv()));
 }
 
 void ScenarioRun::Impl::add_contacts(Simulation& sim) {

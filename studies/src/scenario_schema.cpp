@@ -7,6 +7,7 @@
 
 #include "odilab/analysis/formulation.hpp"
 #include "odilab/plants/imu.hpp"
+#include "odilab/plants/multibody_plant.hpp"
 #include "odilab/plants/sensor.hpp"
 #include "odilab/studies/keys.hpp"
 
@@ -119,6 +120,10 @@ MapSchema initial_state_schema() {
 }
 
 MapSchema contacts_schema() {
+  // The defaults of the unilateral model and of the ankle bushing are the plant's.
+  const plants::UnilateralContactParameters u;
+  const plants::AnkleFlexibility a;
+  const auto text = [](double x) { return fmt::format("{}", x); };
   return {
       "contacts",
       "the feet of a floating base: held in the plant, friction cones in the controller",
@@ -127,6 +132,10 @@ MapSchema contacts_schema() {
                                            {"compliant",
                                             "each foot held by a stiff 6-D "
                                             "spring-damper"},
+                                           {"unilateral",
+                                            "compliant spheres at the sole corners against a "
+                                            "half-space, with Coulomb friction: a foot can "
+                                            "lift, tip and slide"},
                                            {"none", "no contact (the robot falls)"}}),
                                   "the plant's contact model"),
             "weld"),
@@ -150,7 +159,54 @@ MapSchema contacts_schema() {
             "1e4"),
        rule(ParameterSpec::number("rotational_damping", "N m s/rad", Interval::nonnegative(),
                                   "compliant model: rotational damping"),
-            "100")}};
+            "100"),
+       // The unilateral model (plants::UnilateralContactParameters; docs/plants.md argues the
+       // defaults). The soles are the robot preset's.
+       rule(ParameterSpec::number("ground_height", "m", Interval::any(),
+                                  "unilateral model: height of the ground plane"),
+            text(u.ground_height_m)),
+       rule(ParameterSpec::number("sphere_radius", "m", Interval::positive(),
+                                  "unilateral model: radius of each sole corner's sphere"),
+            text(u.sphere_radius_m)),
+       rule(ParameterSpec::number("surface_stiffness", "N/m^2", Interval::positive(),
+                                  "unilateral model: Hunt-Crossley stiffness of the contact"),
+            text(u.stiffness_n_per_m2)),
+       rule(ParameterSpec::number("dissipation", "s/m", Interval::nonnegative(),
+                                  "unilateral model: Hunt-Crossley dissipation"),
+            text(u.dissipation_s_per_m)),
+       rule(ParameterSpec::number("static_friction", "", Interval::nonnegative(),
+                                  "unilateral model: the ground's static friction coefficient "
+                                  "(the controller's cones use `friction`)"),
+            text(u.static_friction)),
+       rule(ParameterSpec::number("dynamic_friction", "", Interval::nonnegative(),
+                                  "unilateral model: dynamic friction coefficient, <= "
+                                  "static_friction"),
+            text(u.dynamic_friction)),
+       rule(ParameterSpec::number("viscous_friction", "s/m", Interval::nonnegative(),
+                                  "unilateral model: viscous friction coefficient"),
+            text(u.viscous_friction_s_per_m)),
+       rule(ParameterSpec::number("transition_velocity", "m/s", Interval::positive(),
+                                  "unilateral model: slip speed where friction reaches its "
+                                  "dynamic value (stick-slip regularisation)"),
+            text(u.transition_velocity_mps)),
+       // Ankle flexibility (plants::AnkleFlexibility): in the plant only.
+       rule(ParameterSpec::flag("ankle_flexibility",
+                                "a rotational bushing between each sole and its ankle, in the "
+                                "plant only (the controller's model does not know it)"),
+            "0"),
+       rule(ParameterSpec::number("ankle_stiffness", "N m/rad", Interval::positive(),
+                                  "ankle bushing: stiffness about every axis"),
+            text(a.stiffness_nm_per_rad)),
+       rule(ParameterSpec::number("ankle_damping", "N m s/rad", Interval::nonnegative(),
+                                  "ankle bushing: damping about every axis"),
+            text(a.damping_nms_per_rad)),
+       rule(ParameterSpec::number("ankle_sole_mass", "kg", Interval::positive(),
+                                  "ankle bushing: mass of the sole body taken from the ankle "
+                                  "link"),
+            text(a.sole_mass_kg)),
+       rule(ParameterSpec::number("ankle_sole_gyration_radius", "m", Interval::positive(),
+                                  "ankle bushing: radius of gyration of the sole body"),
+            text(a.sole_gyration_radius_m))}};
 }
 
 MapSchema controller_schema() {

@@ -100,6 +100,23 @@ struct Simulation::Impl {
     }
   }
 
+  /// The ground's wrench on each foot at the current state (before the tick's integration).
+  void record_contacts() {
+    const int feet = plant.contact_count();
+    contact_wrenches.resize(static_cast<std::size_t>(feet));
+    const bool unilateral = settings.plant.contacts.model == plants::ContactModel::kUnilateral;
+    foot_contacts.resize(unilateral ? static_cast<std::size_t>(feet) : 0U);
+    for (int i = 0; i < feet; ++i) {
+      const auto f = static_cast<std::size_t>(i);
+      if (unilateral) {
+        foot_contacts[f] = plant.foot_contact(i);
+        contact_wrenches[f] = foot_contacts[f].wrench;
+      } else {
+        contact_wrenches[f] = plant.contact_wrench(i);
+      }
+    }
+  }
+
   /// Replaces the base of (q_meas, v_meas) by the estimate and measures its error.
   void estimate_base(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     if (settings.plant.contacts.model == plants::ContactModel::kUnilateral) {
@@ -133,7 +150,9 @@ struct Simulation::Impl {
   long ticks;
   std::optional<plants::Imu> imu;
   std::optional<controller::KinematicInertialEstimator> estimator;
-  std::vector<bool> in_contact;  // per foot, for the estimator
+  std::vector<bool> in_contact;                    // per foot, for the estimator
+  std::vector<core::Vector6d> contact_wrenches;    // per foot, at the start of the last tick
+  std::vector<plants::FootContact> foot_contacts;  // per foot (unilateral model)
   BaseEstimationError est_error, est_max;
 
   std::vector<std::string> constraint_units;
@@ -292,6 +311,7 @@ void Simulation::reset(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) {
                              fmt::format("{} finite entries", I.plant.nv()));
   }
   I.plant.reset(q0, v0, 0.0);
+  I.record_contacts();
   I.sensor.reset();
   if (I.estimator) {
     I.imu->reset();
@@ -374,6 +394,7 @@ bool Simulation::step() {
   const auto t1 = Clock::now();
   // 4. record
   I.record_commands(t);
+  I.record_contacts();
   I.evaluate_truth(t);
   const double controller_s = out.timing.model_s + out.timing.build_s + out.timing.solve_s;
   I.controller_times.push_back(controller_s);
@@ -481,6 +502,12 @@ const Simulation::BaseEstimationError& Simulation::max_base_estimation_error() c
 }
 double Simulation::last_integration_s() const noexcept {
   return impl_->last_integration_s;
+}
+const std::vector<core::Vector6d>& Simulation::contact_wrenches() const noexcept {
+  return impl_->contact_wrenches;
+}
+const std::vector<plants::FootContact>& Simulation::foot_contacts() const noexcept {
+  return impl_->foot_contacts;
 }
 
 const std::vector<MarginMetrics>& Simulation::constraint_metrics() const noexcept {

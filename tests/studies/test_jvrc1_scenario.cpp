@@ -90,6 +90,84 @@ TEST(Jvrc1Scenario, WeldedFeetStayWhereTheyStartAndTheStanceIsThePresets) {
   }
 }
 
+// JVRC-1 on unilateral feet (corner spheres against the ground, Coulomb friction), placed so
+// that its lowest sole corner touches the ground, standing under its posture task: the ground
+// carries its weight, each centre of pressure lies within its sole, and the feet stay in
+// contact; likewise with the ankle bushings (in the plant only).
+TEST(Jvrc1Scenario, OnUnilateralFeetTheGroundCarriesTheWeightWithinTheSoles) {
+  for (const bool ankle : {false, true}) {
+    SCOPED_TRACE(ankle ? "ankle bushings" : "rigid ankles");
+    const Scratch dir;
+    std::string text = kStanding;
+    text.replace(text.find("t_end: 0.2"), 10, "t_end: 0.3");
+    text.replace(text.find("model: weld"), 11,
+                 std::string("model: unilateral\n  ankle_flexibility: ") + (ankle ? "1" : "0") +
+                     "\nplant:\n  integrator: cvode-bdf");
+    const Scenario s = scenario_of(text, dir);
+    ScenarioRun study(s);
+    SimulationRunOptions options;
+    options.out_dir = dir / "out";
+    ASSERT_EQ(study.run(options).ticks_done, 60);
+    const testing::CsvTable csv = read_csv_table(dir / "out" / "simulation.csv");
+    ASSERT_FALSE(csv.ragged);
+
+    plants::SimbodyRobotModel model(s.tree);
+    const double weight = model.total_mass() * 9.81;
+    const auto q_of_row = [&](std::size_t r) {
+      Eigen::VectorXd q(model.nq());
+      const char* base[] = {"q_base_qw_1", "q_base_qx_1", "q_base_qy_1", "q_base_qz_1",
+                            "q_base_x_m",  "q_base_y_m",  "q_base_z_m"};
+      for (Eigen::Index i = 0; i < 7; ++i) {
+        q[i] = csv.num(r, csv.col(base[i]));
+      }
+      for (const core::JointInfo& j : model.joints()) {
+        q[j.q_index] = csv.num(r, csv.col("q_" + j.name + "_rad"));
+      }
+      return q;
+    };
+    // At t = 0 the lowest corner of the two soles is on the ground (z = 0).
+    model.set_state(q_of_row(0), Eigen::VectorXd::Zero(model.nv()));
+    double lowest = 1e9;
+    for (const Foot& f : s.robot.feet) {
+      const Eigen::Isometry3d pose = model.frame_pose(model.frame_index(f.frame));
+      for (const Eigen::Vector3d& corner : f.sole.corners()) {
+        lowest = std::min(lowest, (pose * corner).z());
+      }
+    }
+    EXPECT_NEAR(lowest, 0.0, 1e-9);
+    // Over the last 0.1 s (after the first landing) the normal forces sum to the weight on
+    // average (the rest is m times the centre of mass's vertical acceleration).
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t r = 40; r < csv.rows.size(); ++r, ++n) {
+      double fz = 0;
+      for (const Foot& f : s.robot.feet) {
+        fz += csv.num(r, csv.col(f.frame + "_force_z_N"));
+        // The centre of pressure of a foot in contact lies within its sole's rectangle, seen
+        // in the sole's frame (from the recorded q by forward kinematics).
+        if (csv.num(r, csv.col(f.frame + "_in_contact")) != 1.0) {
+          ADD_FAILURE() << f.frame << " lifted at row " << r;
+          continue;
+        }
+        model.set_state(q_of_row(r), Eigen::VectorXd::Zero(model.nv()));
+        const Eigen::Isometry3d pose = model.frame_pose(model.frame_index(f.frame));
+        const Eigen::Vector3d cop(csv.num(r, csv.col(f.frame + "_cop_x_m")),
+                                  csv.num(r, csv.col(f.frame + "_cop_y_m")),
+                                  csv.num(r, csv.col(f.frame + "_cop_z_m")));
+        const Eigen::Vector3d local = pose.inverse() * cop;
+        // With the ankle bushing the sole turns by a few mrad against the ankle frame.
+        const double tolerance = ankle ? 2e-3 : 1e-6;
+        EXPECT_GE(local.x(), f.sole.x_min - tolerance) << f.frame << " row " << r;
+        EXPECT_LE(local.x(), f.sole.x_max + tolerance) << f.frame << " row " << r;
+        EXPECT_GE(local.y(), f.sole.y_min - tolerance) << f.frame << " row " << r;
+        EXPECT_LE(local.y(), f.sole.y_max + tolerance) << f.frame << " row " << r;
+      }
+      sum += fz;
+    }
+    EXPECT_NEAR(sum / static_cast<double>(n), weight, 0.02 * weight);
+  }
+}
+
 TEST(Jvrc1Scenario, AMimicJointInTheInitialStateIsRefusedNamingItsLeader) {
   const Scratch dir;
   const Scenario s =

@@ -205,6 +205,13 @@ class Simulation {
   const BaseEstimationError& max_base_estimation_error() const noexcept;
   /// Wall time of the last tick's integration [s].
   double last_integration_s() const noexcept;
+  /// The wrench [torque; force] [N m; N] of the ground on each foot (the order of
+  /// contacts.feet), world frame, at the foot frame's origin, at the start of the last tick
+  /// (its state, under the command held until then); empty without contacts.
+  const std::vector<core::Vector6d>& contact_wrenches() const noexcept;
+  /// Unilateral contacts: each foot's contact (normal force, centre of pressure, friction
+  /// ratio, in contact) at the same instant; empty for the other contact models.
+  const std::vector<plants::FootContact>& foot_contacts() const noexcept;
 
   /// Metrics so far: per constraint and per row of each constraint.
   const std::vector<MarginMetrics>& constraint_metrics() const noexcept;
