@@ -5,3 +5,4 @@ odilab_add_benchmark(bench_arm_collision SOURCES bench_arm_collision.cpp LIBS od
 add_executable(sweep_case_times sweep_case_times.cpp)
 target_link_libraries(sweep_case_times PRIVATE odilab::studies)
 odilab_set_warnings(sweep_case_times)
+odilab_add_benchmark(bench_humanoid SOURCES bench_humanoid.cpp LIBS odilab::studies)

@@ -12,12 +12,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <filesystem>
-#include <vector>
 
 #include "odilab/studies/scenario.hpp"
 #include "odilab/studies/scenario_run.hpp"
+#include "study_counters.hpp"
 
 namespace {
 
@@ -31,9 +30,7 @@ void arm_collision(benchmark::State& state, const char* scenario, const char* se
   studies::apply_setting(document, "plant.servo", servo, "servo");
   studies::apply_setting(document, "formulation", formulation, "formulation");
   const studies::Scenario scenario_read = studies::read_scenario(document, file);
-  double model = 0, build = 0, solve = 0, integration = 0, recording = 0, rhs = 0;
-  double median = 0, maximum = 0;
-  long ticks = 0;
+  odilab::bench::StudyCounters counters;
   for (auto _ : state) {
     state.PauseTiming();
     studies::ScenarioRun study(scenario_read);
@@ -41,33 +38,10 @@ void arm_collision(benchmark::State& state, const char* scenario, const char* se
     const auto outcome = study.run({});
     benchmark::DoNotOptimize(outcome.ticks_done);
     state.PauseTiming();
-    const auto& sim = study.simulation();
-    const auto& w = sim.wall_times();
-    ticks += outcome.ticks_done;
-    model += w.model_s;
-    build += w.build_s;
-    solve += w.solve_s;
-    integration += w.integration_s;
-    recording += w.recording_s;
-    rhs += static_cast<double>(sim.plant().total_counters().rhs_evals);
-    std::vector<double> times = sim.controller_times();
-    std::sort(times.begin(), times.end());
-    median += times[times.size() / 2];
-    maximum = std::max(maximum, times.back());
+    counters.add(study.simulation(), outcome.ticks_done);
     state.ResumeTiming();
   }
-  const double n = static_cast<double>(ticks);
-  const double runs = static_cast<double>(state.iterations());
-  state.counters["rtf"] =
-      benchmark::Counter(scenario_read.t_end(), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["model_us"] = 1e6 * model / n;
-  state.counters["qp_build_us"] = 1e6 * build / n;
-  state.counters["qp_solve_us"] = 1e6 * solve / n;
-  state.counters["integration_us"] = 1e6 * integration / n;
-  state.counters["recording_us"] = 1e6 * recording / n;
-  state.counters["controller_median_us"] = 1e6 * median / runs;
-  state.counters["controller_max_us"] = 1e6 * maximum;
-  state.counters["rhs_per_tick"] = rhs / n;
+  counters.report(state, scenario_read.t_end());
 }
 
 }  // namespace
