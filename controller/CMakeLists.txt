@@ -22,6 +22,7 @@ odilab_add_module(controller
     src/qp/dense_kernels.cpp
     src/qp/dense_kernels_avx2.cpp
     src/qp/dense_kernels_baseline.cpp
+    src/qp/farkas.cpp
     src/qp/kkt.cpp
     src/qp/problem.cpp
     src/qp/result.cpp

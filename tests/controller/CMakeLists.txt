@@ -8,6 +8,7 @@ odilab_add_gtest(test_qp
     reference_solvers.cpp
     test_qp_constructed.cpp
     test_qp_cross_check.cpp
+    test_qp_farkas.cpp
     test_qp_infeasible.cpp
     test_qp_maros_meszaros.cpp
     test_qp_cli.cpp
