@@ -1,5 +1,7 @@
 #include "constraint_rows.hpp"
 
+#include <algorithm>
+
 #include "odilab/core/error.hpp"
 
 #include <limits>
@@ -182,6 +184,13 @@ void ConstraintRows::commit() {
   for (std::size_t k = 0; k < previous_.size(); ++k) {
     previous_index_[static_cast<std::size_t>(previous_[k])] = static_cast<int>(k);
   }
+}
+
+int ConstraintRows::constraint_of_qp_row(int k) const {
+  const int row = active_[static_cast<std::size_t>(k)];
+  // offset_ is nondecreasing: the last constraint whose first row is at or before `row`.
+  const auto after = std::upper_bound(offset_.begin(), offset_.end(), row);
+  return static_cast<int>(after - offset_.begin()) - 1;
 }
 
 std::span<const RowRecord> ConstraintRows::records(int c) const {

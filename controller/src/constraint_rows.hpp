@@ -45,6 +45,8 @@ class ConstraintRows {
   /// Remembers this tick's active rows as the previous QP's.
   void commit();
 
+  /// The constraint (index, insertion order) of row k of this tick's QP.
+  int constraint_of_qp_row(int k) const;
   int total_rows() const noexcept { return static_cast<int>(records_.size()); }
   int active_rows() const noexcept { return static_cast<int>(active_.size()); }
   const std::vector<std::unique_ptr<Constraint>>& constraints() const noexcept {

@@ -3,6 +3,7 @@
 #include "constraint_rows.hpp"
 #include "contact_set.hpp"
 #include "fallback.hpp"
+#include "odilab/controller/qp/farkas.hpp"
 #include "odilab/controller/qp/solver.hpp"
 #include "odilab/core/error.hpp"
 #include "task_cost.hpp"
@@ -198,6 +199,38 @@ struct TaskSpaceController::Impl {
     }
   }
 
+  /// output.conflict from the infeasible QP's Farkas certificate (allocates: failed ticks only).
+  void name_conflict() {
+    const std::optional<qp::FarkasCertificate> certificate = qp::farkas_certificate(problem);
+    if (!certificate) {
+      return;
+    }
+    std::vector<char> named(rows.constraints().size(), 0);
+    for (int k = 0; k < problem.num_rows(); ++k) {
+      if (certificate->row_in_conflict(k)) {
+        named[static_cast<std::size_t>(rows.constraint_of_qp_row(k))] = 1;
+      }
+    }
+    for (std::size_t c = 0; c < named.size(); ++c) {
+      if (named[c] != 0) {
+        output.conflict.push_back(rows.constraints()[c]->name());
+      }
+    }
+    bool torque = false;
+    bool friction = false;
+    for (int j = nv; j < num_variables(); ++j) {
+      if (certificate->bound_in_conflict(j)) {
+        (j < nv + nj ? torque : friction) = true;
+      }
+    }
+    if (torque) {
+      output.conflict.emplace_back("torque_limits");
+    }
+    if (friction) {
+      output.conflict.emplace_back("friction_cones");
+    }
+  }
+
   /// Fills the output from a solved QP or from the fallback.
   void take_solution(const qp::Result& result) {
     output.status = result.status;
@@ -205,6 +238,7 @@ struct TaskSpaceController::Impl {
     output.active_rows = rows.active_rows();
     output.fallback = result.status != qp::Status::Optimal;
     output.dump_path.clear();
+    output.conflict.clear();
     if (!output.fallback) {
       output.vdot = result.x.head(nv);
       output.tau = result.x.segment(nv, nj);
@@ -219,6 +253,9 @@ struct TaskSpaceController::Impl {
                             contacts.jacobians(), tau_min, tau_max, work, output.tau);
     output.beta.setZero();
     output.contact_forces.setZero();
+    if (result.status == qp::Status::Infeasible) {
+      name_conflict();
+    }
     if (!settings.dump_folder.empty() && dumps < settings.max_dumps) {
       output.dump_path = detail::write_dump(settings.dump_folder, tick, problem);
       ++dumps;

@@ -80,8 +80,8 @@ SimulationRecorder::SimulationRecorder(const Simulation& simulation) : simulatio
     }
   }
   for (const char* c :
-       {"qp_status", "qp_fallback", "qp_iterations", "qp_active_rows", "model_time_s",
-        "qp_build_time_s", "qp_solve_time_s", "integration_time_s"}) {
+       {"qp_status", "qp_fallback", "qp_conflict", "qp_iterations", "qp_active_rows",
+        "model_time_s", "qp_build_time_s", "qp_solve_time_s", "integration_time_s"}) {
     columns.emplace_back(c);
   }
   const auto& tasks = sim.controller().tasks();
@@ -165,6 +165,8 @@ void SimulationRecorder::append_row(std::string& out) const {
   }
   put(controller::qp::to_string(o.status));
   put(o.fallback);
+  const std::string conflict = conflict_text(o.conflict);
+  put(std::string_view(conflict));
   put(o.iterations);
   put(o.active_rows);
   put(o.timing.model_s);
@@ -287,7 +289,8 @@ json SimulationRecorder::summary() const {
         {"mean_iterations", done > 0 ? static_cast<double>(sim.qp_statistics().total_iterations) /
                                            static_cast<double>(done)
                                      : 0.0},
-        {"max_active_rows", sim.qp_statistics().max_active_rows}}},
+        {"max_active_rows", sim.qp_statistics().max_active_rows},
+        {"conflicts", sim.qp_statistics().conflicts}}},
       {"tasks", std::move(tasks)},
       {"wall_time_s",
        {{"model", sim.wall_times().model_s},

@@ -368,6 +368,14 @@ void Simulation::reset(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) {
   I.collect_row_metrics();
 }
 
+std::string conflict_text(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) {
+    text += (text.empty() ? "" : "+") + name;
+  }
+  return text;
+}
+
 bool Simulation::step() {
   Impl& I = *impl_;
   if (!I.started) {
@@ -401,6 +409,9 @@ bool Simulation::step() {
   ++I.qp.status_ticks[static_cast<std::size_t>(out.status)];
   if (out.status != controller::qp::Status::Optimal) {
     ++I.qp.failures;
+  }
+  if (!out.conflict.empty()) {
+    ++I.qp.conflicts[conflict_text(out.conflict)];
   }
   if (out.fallback) {
     ++I.qp.fallback_ticks;

@@ -528,6 +528,8 @@ TEST(TaskSpaceControllerFallback, InfeasibleTickIsRecordedDumpedAndTheNextTickSo
   const ControllerOutput& failed = controller.update(0.005, q, v);
   EXPECT_EQ(failed.status, qp::Status::Infeasible);
   EXPECT_TRUE(failed.fallback);
+  // Its two rows contradict each other whatever the torques: the certificate names them alone.
+  EXPECT_EQ(failed.conflict, std::vector<std::string>{"joint_rows"});
   EXPECT_EQ(failed.vdot, 0.5 * first.vdot);  // fallback_decay * previous vdot
   truth.set_state(q, v);
   Eigen::MatrixXd M(7, 7);
@@ -562,6 +564,37 @@ TEST(TaskSpaceControllerFallback, InfeasibleTickIsRecordedDumpedAndTheNextTickSo
   EXPECT_EQ(next.status, qp::Status::Optimal);
   EXPECT_FALSE(next.fallback);
   EXPECT_TRUE(next.dump_path.empty());
+  EXPECT_TRUE(next.conflict.empty());
+}
+
+TEST(TaskSpaceControllerFallback, TheConflictNamesTheConstraintsThatContradictAndNoOther) {
+  // joint2 must accelerate at >= 50 rad/s^2 (`push`) and at <= -50 (`pull`) in [0.004, 0.006);
+  // `calm` (joint4's acceleration >= -1) and the torque limits (off) take no part.
+  plants::SimbodyRobotModel model(test::arm7_tree());
+  ControllerSettings settings;
+  settings.torque_limits = false;
+  TaskSpaceController controller(model, settings);
+  controller.add_task(std::make_unique<PostureTask>(model, Eigen::VectorXd::Constant(7, 0.3),
+                                                    TaskGains{1.0, 20.0, -1.0}));
+  const FormulationParameters cbf = analysis::ExponentialCbfParameters{1.0, 1.0, kInf};
+  const auto add = [&](const char* name, int joint, double sign, double acceleration) {
+    controller.add_constraint(
+        std::make_unique<JointRows>(
+            model,
+            std::vector<JointRows::Row>{
+                {joint, sign, bound_with_acceleration(-3.0, acceleration, 0.004, 0.006)}},
+            RowKind::kPosition, name),
+        cbf);
+  };
+  add("calm", 3, 1.0, -1.0);
+  add("push", 1, 1.0, 50.0);
+  add("pull", 1, -1.0, 50.0);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.2);
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(7);
+  EXPECT_TRUE(controller.update(0.0, q, v).conflict.empty());
+  const ControllerOutput& out = controller.update(0.005, q, v);
+  ASSERT_EQ(out.status, qp::Status::Infeasible);
+  EXPECT_EQ(out.conflict, (std::vector<std::string>{"push", "pull"}));
 }
 
 TEST(TaskSpaceControllerFallback, FloatingBaseTorquesBalanceTheBaseRowsWithContactWrenches) {
@@ -628,6 +661,9 @@ TEST(TaskSpaceControllerFallback, HugeRowAgainstTorqueLimitsIsInfeasible) {
   const Eigen::VectorXd q = Eigen::VectorXd::Zero(7), v = Eigen::VectorXd::Zero(7);
   EXPECT_EQ(controller.update(0.5, q, v).status, qp::Status::Infeasible);
   EXPECT_TRUE(controller.output().dump_path.empty());  // no dump folder
+  // The row and the torque bounds conflict.
+  EXPECT_EQ(controller.output().conflict,
+            (std::vector<std::string>{"joint_rows", "torque_limits"}));
   EXPECT_EQ(controller.update(1.0, q, v).status, qp::Status::Optimal);
   // Without torque limits the same row is feasible.
   settings.torque_limits = false;

@@ -93,9 +93,10 @@ TEST(Simulation, CsvHasThePromisedColumnsAndOneRowPerTick) {
       promised.push_back(p + suffix);
     }
   }
-  for (const char* c : {"qp_status", "qp_fallback", "qp_iterations", "qp_active_rows",
-                        "model_time_s", "qp_build_time_s", "qp_solve_time_s", "integration_time_s",
-                        "posture_error_rad", "joint_position_min_h_true_rad"}) {
+  for (const char* c :
+       {"qp_status", "qp_fallback", "qp_conflict", "qp_iterations", "qp_active_rows",
+        "model_time_s", "qp_build_time_s", "qp_solve_time_s", "integration_time_s",
+        "posture_error_rad", "joint_position_min_h_true_rad"}) {
     promised.emplace_back(c);
   }
   EXPECT_EQ(csv.header, promised);
@@ -129,9 +130,11 @@ TEST(Simulation, InfeasibleTicksAreRecordedAndTheRunGoesOn) {
     const std::string& status = csv.rows[k][csv.col("qp_status")];
     EXPECT_EQ(status != "Optimal", window) << "tick " << k << ": " << status;
     EXPECT_EQ(csv.rows[k][csv.col("qp_fallback")], window ? "1" : "0") << "tick " << k;
+    // The two rows of joint_position contradict each other: the QP's certificate names it.
+    EXPECT_EQ(csv.rows[k][csv.col("qp_conflict")], window ? "joint_position" : "") << "tick " << k;
     failures += status != "Optimal" ? 1 : 0;
     for (std::size_t c = 0; c < csv.header.size(); ++c) {
-      if (c != csv.col("qp_status")) {
+      if (c != csv.col("qp_status") && c != csv.col("qp_conflict")) {
         EXPECT_TRUE(std::isfinite(csv.num(k, c))) << csv.header[c] << " at tick " << k;
       }
     }
@@ -142,6 +145,7 @@ TEST(Simulation, InfeasibleTicksAreRecordedAndTheRunGoesOn) {
   EXPECT_EQ(s["qp"]["failures"], 20);
   EXPECT_EQ(s["qp"]["fallback_ticks"], 20);
   EXPECT_EQ(s["qp"]["status_ticks"]["Optimal"], 60);
+  EXPECT_EQ(s["qp"]["conflicts"], nlohmann::json({{"joint_position", 20}}));
 }
 
 TEST(Simulation, StopKeepsTheFinishedTicksInAPartialCsv) {

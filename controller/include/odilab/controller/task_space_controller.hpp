@@ -101,6 +101,13 @@ struct ControllerOutput {
   Eigen::VectorXd v_star;   ///< position mode: v* per joint
   TickTiming timing;
   std::string dump_path;  ///< the QP file written this tick, if any
+  /// An infeasible QP's conflicting constraints, from its Farkas certificate
+  /// (qp::farkas_certificate): the names of the constraints whose rows take part, in insertion
+  /// order, then "torque_limits" when a torque bound (eq. 3) does and "friction_cones" when a
+  /// beta >= 0 bound does. The equation of motion and the contact equalities take part in
+  /// almost every conflict and are not named. Empty when the QP was solved, failed otherwise,
+  /// or no certificate was found.
+  std::vector<std::string> conflict;
 };
 
 class TaskSpaceController {

@@ -39,6 +39,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -189,6 +190,9 @@ class Simulation {
     long max_iterations = 0;
     long total_iterations = 0;
     int max_active_rows = 0;
+    /// Ticks per conflict of an infeasible QP (ControllerOutput::conflict, its names joined by
+    /// '+'), in name order.
+    std::map<std::string, long> conflicts;
   };
   const QpStatistics& qp_statistics() const noexcept;
   /// Error of the estimated base at one tick (all zero without an estimator,
@@ -245,5 +249,9 @@ class Simulation {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The names of an infeasible QP's conflict (ControllerOutput::conflict) joined by '+', as
+/// simulation.csv's `qp_conflict` and summary.json's `qp.conflicts` write them.
+std::string conflict_text(const std::vector<std::string>& names);
 
 }  // namespace odilab::studies
