@@ -32,7 +32,8 @@ RowBound ViabilityFormulation::update(const ConstraintState& state) {
     active_ = true;
     row.activated = true;
     if (parameters_.a_max == 0.0) {
-      // Deceleration that stops an approach at hd0 within h_d: hd0^2 / (2 h_d).
+      // The paper's extension of eq. 21 to distances: the constant deceleration that stops an
+      // approach at hd0 within the activation margin, hdd_const = hd0^2 / (2 h_d).
       const double approach = std::min(hd, 0.0);
       deceleration_ = std::max(parameters_.a_min, approach * approach / (2.0 * parameters_.h_d));
     }

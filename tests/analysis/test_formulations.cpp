@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -277,6 +278,41 @@ TEST(ViabilityFormulation, EstimatedDecelerationAtActivation) {
   EXPECT_EQ(parameter_of([] { ViabilityFormulation({0.005, 0.0, INFINITY, 1e-3}); }), "h_d");
   EXPECT_EQ(parameter_of([] { ViabilityFormulation({0.005, -1.0, 0.05, 1e-3}); }), "a_max");
   EXPECT_EQ(parameter_of([] { ViabilityFormulation({0.005, 0.0, 0.05, 0.0}); }), "a_min");
+}
+
+// Independent truth: a double integrator activated at (h_d, hd0) that brakes at the constant
+// hdd_const = hd0^2 / (2 h_d) stops (hd = 0) exactly at h = 0 after t = 2 h_d / |hd0|. Driven
+// by the row (hdd = hdd_min, held over each tick and integrated exactly) it must follow that
+// parabola to O(dt): h stays >= 0 (the row keeps h+ >= 0), the deceleration is the estimate
+// to within the one-tick-ahead correction a dt / 2 on the rate, and it stops at h = 0.
+TEST(ViabilityFormulation, DistanceExtensionStopsADoubleIntegratorAtTheBound) {
+  const double h_d = 0.04;
+  const double hd0 = -0.4;
+  const double a = hd0 * hd0 / (2.0 * h_d);  // 2 m/s^2
+  const double t_stop = 2.0 * h_d / -hd0;    // 0.2 s
+  for (const double dt : {1e-3, 1e-4}) {
+    SCOPED_TRACE(dt);
+    ViabilityFormulation f({dt, 0.0, h_d, 1e-3});
+    double h = h_d;
+    double hd = hd0;
+    int k = 0;
+    double min_h = h;
+    for (; hd < 0.0 && k < 100000; ++k) {
+      const RowBound row = f.update({h, hd, k * dt, 0.0});
+      ASSERT_TRUE(row.active);
+      if (k == 0) {
+        EXPECT_TRUE(row.activated);
+        EXPECT_NEAR(f.deceleration(), a, 1e-12);
+      }
+      const double hdd = row.hdd_min;
+      h += dt * hd + 0.5 * dt * dt * hdd;
+      hd += dt * hdd;
+      min_h = std::min(min_h, h);
+    }
+    EXPECT_GE(min_h, -1e-15);
+    EXPECT_LT(h, 2.0 * a * dt * dt + 1e-12) << "stopped above the bound";
+    EXPECT_NEAR(k * dt, t_stop, 2.0 * dt);
+  }
 }
 
 TEST(ExponentialCbfFormulation, FixedPoles) {
