@@ -186,6 +186,8 @@ json SimulationRecorder::summary() const {
                 {"time_in_violation_s", m.time_in_violation_s},
                 {"min_value", core::json_number(m.min_value)},
                 {"chattering_index", core::json_number(m.chattering)},
+                {"rate_jerk", core::json_number(m.rate_jerk)},
+                {"time_to_stop_s", core::json_number(m.time_to_stop_s)},
                 {"activations", m.activations},
                 {"active_ticks", m.active_ticks}};
   };

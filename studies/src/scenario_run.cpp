@@ -761,6 +761,8 @@ SimulationOutcome ScenarioRun::run(SimulationRunOptions options) {
                         {"time_in_violation_s", g.metrics.time_in_violation_s},
                         {"min_value", core::json_number(g.metrics.min_value)},
                         {"chattering_index", core::json_number(g.metrics.chattering)},
+                        {"rate_jerk", core::json_number(g.metrics.rate_jerk)},
+                        {"time_to_stop_s", core::json_number(g.metrics.time_to_stop_s)},
                         {"activations", g.metrics.activations},
                         {"active_ticks", g.metrics.active_ticks}});
       // The formulation of the group's rows, every parameter as the case ran it (the figures

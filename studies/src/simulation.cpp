@@ -176,6 +176,9 @@ struct Simulation::Impl {
         s.h_true = (velocity ? e.rate : e.value) - e.bound.value;
         s.metrics.observe(s.h_true, e.value);
         s.metrics.end_tick();
+        if (!velocity) {
+          s.metrics.observe_rate(e.rate - e.bound.rate);
+        }
         constraint_margins[c].observe(s.h_true, e.value);
         group.observe(s.h_true, e.value);
       }

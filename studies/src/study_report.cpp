@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "odilab/core/atomic_file.hpp"
 #include "odilab/core/csv_writer.hpp"
@@ -55,6 +56,8 @@ std::vector<std::string> comparison_columns(const CaseReport& first) {
     c.push_back(fmt::format("{}_max_violation_{}", g.name, unit_token(g.unit)));
     c.push_back(fmt::format("{}_time_in_violation_s", g.name));
     c.push_back(fmt::format("{}_chattering_{}", g.name, unit_token(chattering_unit(g))));
+    c.push_back(fmt::format("{}_rate_jerk_{}", g.name, unit_token(g.value_unit + "/s^3")));
+    c.push_back(fmt::format("{}_time_to_stop_s", g.name));
     c.push_back(fmt::format("{}_activations", g.name));
   }
   for (const TaskReport& t : first.tasks) {
@@ -74,6 +77,8 @@ void append_group_and_task_values(std::string& line, const CaseReport& r) {
     put(g.metrics.max_violation);
     put(g.metrics.time_in_violation_s);
     put(g.metrics.chattering);
+    put(g.metrics.rate_jerk);
+    put(g.metrics.time_to_stop_s);
     put(g.metrics.activations);
   }
   for (const TaskReport& t : r.tasks) {
@@ -135,15 +140,21 @@ void write_comparison(const std::filesystem::path& dir, const std::string& title
                       head.kind.empty() ? "" : ", " + head.kind + " group", head.unit);
     md += fmt::format(
         "| case | min value [{}] | min margin [{}] | max violation [{}] | time in violation [s] "
-        "| chattering [{}] | activations |\n|---|---|---|---|---|---|---|\n",
-        vu, hu, hu, chattering_unit(head));
+        "| chattering [{}] | rate jerk [{}/s^3] | time to stop [s] | activations "
+        "|\n|---|---|---|---|---|---|---|---|---|\n",
+        vu, hu, hu, chattering_unit(head), head.value_unit);
     const double scale = mm ? 1e3 : 1.0;
     for (const CaseReport& r : rows) {
       const MarginMetrics& m = r.groups[g].metrics;
-      md += fmt::format(
-          "| {} | {} | {} | {} | {} | {} | {} |\n", r.label, shown(scale * m.min_value, "{:.4g}"),
-          shown(scale * m.min_h, "{:.4g}"), shown(scale * m.max_violation, "{:.4g}"),
-          shown(m.time_in_violation_s, "{:.3g}"), shown(m.chattering, "{:.3g}"), m.activations);
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.label,
+                        shown(scale * m.min_value, "{:.4g}"), shown(scale * m.min_h, "{:.4g}"),
+                        shown(scale * m.max_violation, "{:.4g}"),
+                        shown(m.time_in_violation_s, "{:.3g}"), shown(m.chattering, "{:.3g}"),
+                        shown(m.rate_jerk, "{:.3g}"),
+                        m.time_to_stop_s == std::numeric_limits<double>::infinity()
+                            ? std::string("not stopped")
+                            : shown(m.time_to_stop_s, "{:.3g}"),
+                        m.activations);
     }
   }
   md +=
@@ -151,7 +162,11 @@ void write_comparison(const std::filesystem::path& dir, const std::string& title
       "angle, ...) over the run; margin: the value minus its bound (velocity rows: the rate minus "
       "its bound); max violation = max(0, -min margin); time in violation: ticks with a margin "
       "below -1e-6; chattering: the index of docs/method.md on the commanded margin "
-      "acceleration; activations: of the group's rows; RTF: simulated seconds per wall "
+      "acceleration; rate jerk: the mean |third derivative| of the true distance (position rows) "
+      "over "
+      "the active ticks; time to stop: the longest time from an activation while approaching "
+      "until the true margin rate is above -1e-3 per s; activations: of the group's rows; RTF: "
+      "simulated seconds per wall "
       "second.\n";
   core::write_file_atomically(dir / "comparison.md", md, parameter);
   csv.commit();

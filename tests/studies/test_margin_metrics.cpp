@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -97,6 +98,66 @@ TEST(MarginAccumulator, AGroupCountsATickViolatedByTwoRowsOnceAndSumsTheirComman
   EXPECT_EQ(g.activations, 2);
   EXPECT_EQ(g.active_ticks, 5);
   EXPECT_DOUBLE_EQ(g.chattering, 4.0 / (5 * kDt));
+}
+
+TEST(MarginAccumulator, RateJerkIsTheThirdDerivativeOfTheMarginOnACubicRate) {
+  // hd(t) = c t^3 - v0, i.e. d^3h/dt^3 = 6 c t. The second difference hd_k - 2 hd_k-1 + hd_k-2
+  // of a cubic is exactly 6 c t_k-1 dt^2, so each term is 6 c (k - 1) dt. The row is active
+  // from tick 3 to tick K - 1 (terms k = 3 .. K - 1; ticks 0-2 inactive): the mean of
+  // 6 c (k - 1) dt over k = 3 .. K - 1 is 6 c dt (2 + K - 2) / 2 = 6 c dt K / 2.
+  const double c = 2.5;
+  const double v0 = 0.3;
+  const int K = 50;
+  MarginAccumulator a;
+  for (int k = 0; k < K; ++k) {
+    const double t = k * kDt;
+    a.observe_rate(c * t * t * t - v0);
+    a.command(k == 3, k >= 3, 0.0);
+  }
+  const MarginMetrics m = a.result(kDt);
+  EXPECT_NEAR(m.rate_jerk, 6.0 * c * kDt * K / 2.0, 1e-9);
+  // Fewer than three rates observed: no term.
+  MarginAccumulator b;
+  b.observe_rate(0.1);
+  b.observe_rate(0.2);
+  b.command(true, true, 0.0);
+  EXPECT_EQ(b.result(kDt).rate_jerk, 0.0);
+}
+
+TEST(MarginAccumulator, TimeToStopOfAConstantDecelerationAgainstTheClosedForm) {
+  // A double integrator activated at tick 0 approaching at hd0 = -0.3 m/s, braking at
+  // a = 0.9 m/s^2: hd(t) = hd0 + a t reaches -kStopRate at t* = (0.3 - 1e-3) / 0.9 = 0.3322 s,
+  // i.e. at the first tick k with k dt >= t*: k = 34, 0.34 s.
+  const double hd0 = -0.3;
+  const double a_dec = 0.9;
+  MarginAccumulator a;
+  for (int k = 0; k < 60; ++k) {
+    a.observe_rate(std::min(hd0 + a_dec * k * kDt, 0.0));
+    a.command(k == 0, true, 0.0);
+  }
+  const double t_star = (-hd0 - kStopRate) / a_dec;
+  EXPECT_NEAR(a.result(kDt).time_to_stop_s, std::ceil(t_star / kDt) * kDt, 1e-12);
+  EXPECT_NEAR(a.result(kDt).time_to_stop_s, 0.34, 1e-12);
+
+  // Still approaching when the run ends: +infinity, for the row and for a group holding it.
+  MarginAccumulator open;
+  for (int k = 0; k < 5; ++k) {
+    open.observe_rate(-0.2);
+    open.command(k == 0, true, 0.0);
+  }
+  EXPECT_EQ(open.result(kDt).time_to_stop_s, std::numeric_limits<double>::infinity());
+  // Activated moving away (hd >= -kStopRate): nothing to stop, 0.
+  MarginAccumulator away;
+  away.observe_rate(0.01);
+  away.command(true, true, 0.0);
+  EXPECT_EQ(away.result(kDt).time_to_stop_s, 0.0);
+
+  MarginAccumulator group;
+  group.merge_commands(a);
+  group.merge_commands(away);
+  EXPECT_NEAR(group.result(kDt).time_to_stop_s, 0.34, 1e-12);  // the longest of the rows
+  group.merge_commands(open);
+  EXPECT_EQ(group.result(kDt).time_to_stop_s, std::numeric_limits<double>::infinity());
 }
 
 }  // namespace

@@ -20,7 +20,8 @@ std::string unit_token(const std::string& unit);
 /// case): case, completed, ticks_done, qp_failures, real_time_factor,
 /// controller_median_s, per group GROUP_min_value_UNIT, GROUP_min_h_UNIT,
 /// GROUP_max_violation_UNIT, GROUP_time_in_violation_s, GROUP_chattering_UNIT,
-/// GROUP_activations, per task TASK_final_error_UNIT.
+/// GROUP_rate_jerk_UNIT, GROUP_time_to_stop_s, GROUP_activations, per task
+/// TASK_final_error_UNIT.
 std::vector<std::string> comparison_columns(const CaseReport& first);
 
 /// Appends `r`'s values of the per-group and per-task columns of comparison_columns(), each
