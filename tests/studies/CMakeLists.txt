@@ -16,6 +16,7 @@ odilab_add_gtest(test_studies
     test_base_estimator.cpp
     test_arm_scenarios.cpp
     test_jvrc1_scenario.cpp
+    test_jvrc1_collision.cpp
     test_study_cli.cpp
     ${PROJECT_SOURCE_DIR}/tests/support/new_counter.cpp
   LIBS odilab::studies nlohmann_json::nlohmann_json)
