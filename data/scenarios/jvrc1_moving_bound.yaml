@@ -53,8 +53,8 @@ sensor:
   noise_sigma: 1e-4
   velocity: fd
 
-# The torque servo: with the position servo (25 Hz PD, the preset's bandwidth, not tuned for
-# JVRC-1) the legs drift and collapse within 3 s (docs/studies.md, "jvrc1_collision").
+# The torque servo: with the position servo at the preset's 25 Hz (not tuned for JVRC-1) the
+# robot's legs drift and fold within 3 s even standing still (docs/studies.md, "Servo").
 plant:
   servo: torque
   integrator: cvode-adams
