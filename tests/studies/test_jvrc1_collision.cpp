@@ -11,7 +11,8 @@
 //   forearm (WAIST_Y .. ELBOW_P), which moves the forearm's closest point (<= 0.55 m from them)
 //   by at most 7 x 1e-4 x 0.55 m = 0.4 mm at 1 sigma each; 1 mm is 2.5 times that;
 // * the rows activate (the forearms come within h_d of delta_min), every joint stays within the
-//   URDF limits read from the file's text, and no QP fails.
+//   URDF limits read from the file's text, and no QP fails;
+// * the CoM task's recorded error agrees with the CoM recomputed from the URDF's masses.
 
 #include <gtest/gtest.h>
 
@@ -207,6 +208,49 @@ void expect_within_urdf_limits(const CsvTable& csv) {
   }
 }
 
+/// The centre of mass from the URDF's text (each link's mass and inertial origin) placed by the
+/// model's link poses: sum m_i p_i / sum m_i, not the model's own centre of mass.
+struct LinkMass {
+  std::string link;
+  double mass;
+  Vector3d origin;  // the inertial origin in the link frame
+};
+
+std::vector<LinkMass> urdf_masses() {
+  const std::string xml = testing::read_text(kJvrc1 / "jvrc1.urdf");
+  std::vector<LinkMass> out;
+  std::size_t pos = 0;
+  while ((pos = xml.find("<link name=\"", pos)) != std::string::npos) {
+    const std::size_t name_end = xml.find('"', pos + 12);
+    const std::string name = xml.substr(pos + 12, name_end - pos - 12);
+    const std::size_t next = xml.find("<link name=\"", name_end);
+    const std::size_t inertial = xml.find("<inertial>", pos);
+    pos = name_end;
+    if (inertial >= next) {
+      continue;  // a sensor frame without inertia
+    }
+    LinkMass m{name, 0, Vector3d::Zero()};
+    const std::size_t mass = xml.find("<mass value=\"", inertial) + 13;
+    m.mass = std::stod(xml.substr(mass));
+    const std::size_t xyz = xml.find("xyz=\"", xml.find("<origin", inertial)) + 5;
+    std::sscanf(xml.c_str() + xyz, "%lf %lf %lf", &m.origin.x(), &m.origin.y(),  // NOLINT
+                &m.origin.z());
+    out.push_back(m);
+  }
+  return out;
+}
+
+Vector3d centre_of_mass(const plants::SimbodyRobotModel& model,
+                        const std::vector<LinkMass>& masses) {
+  Vector3d sum = Vector3d::Zero();
+  double total = 0;
+  for (const LinkMass& m : masses) {
+    sum += m.mass * (model.frame_pose(model.frame_index(m.link)) * m.origin);
+    total += m.mass;
+  }
+  return sum / total;
+}
+
 struct CaseRun {
   CsvTable csv;
   long qp_failures = -1;
@@ -270,6 +314,20 @@ void expect_physics(const CaseRun& r) {
     EXPECT_LT(smallest, kDeltaMin + 0.01);  // it was stopped close to the bound
   }
   expect_within_urdf_limits(r.csv);
+  // The CoM task's recorded error |c* - c| (c* = the CoM at t = 0) against the CoM recomputed
+  // from the URDF's masses at the recorded q; the task sees the measured (noisy) q, so within
+  // 0.1 mm: 1e-4 rad on the joints moves the CoM of the 62.4 kg robot by about 1e-5 m (the
+  // largest difference measured).
+  const std::vector<LinkMass> masses = urdf_masses();
+  ASSERT_EQ(masses.size(), 45U);
+  set_recorded_state(model, r.csv, 0);
+  const Vector3d c0 = centre_of_mass(model, masses);
+  const std::size_t com_error = r.csv.col("com_error_m");
+  for (std::size_t row = 0; row < r.csv.rows.size(); row += 25) {
+    set_recorded_state(model, r.csv, row);
+    EXPECT_NEAR((centre_of_mass(model, masses) - c0).norm(), r.csv.num(row, com_error), 1e-4)
+        << "row " << row;
+  }
 }
 
 TEST(Jvrc1Collision, AdaptiveGainsStopBothForearmsAtDeltaMinFromTheWaist) {
