@@ -46,7 +46,7 @@ int run_portrait(const Args& args) {
       ("t-end", po::value<std::string>(), "duration of each trajectory [s] (default 2)")   //
       ("dt", po::value<std::string>(), "sample period [s] (default 0.005)")                //
       ("integrator", po::value<std::string>(),
-       "cvode-adams, cvode-bdf or arkode-erk (nonlinear gains)")                              //
+       "cvode-adams, cvode-bdf, arkode-erk or arkode-dirk (nonlinear gains)")                 //
       ("rtol", po::value<std::string>(), "relative tolerance (default 1e-10)")                //
       ("progress", po::value<std::string>()->default_value("auto"), "auto, always or never")  //
       ("out", po::value<std::string>()->default_value("results/portrait"),

@@ -194,7 +194,7 @@ int run_viable_map(const Args& args) {
       ("hd", po::value<std::string>(), "safety margin h_d range [m] (default 0.04)")             //
       ("t-end", po::value<std::string>(), "horizon of numerical trajectories [s] (default 5)")   //
       ("integrator", po::value<std::string>(),
-       "cvode-adams, cvode-bdf or arkode-erk (default cvode-adams)")  //
+       "cvode-adams, cvode-bdf, arkode-erk or arkode-dirk (default cvode-adams)")  //
       ("dt", po::value<std::string>(),
        "control period [s]: map the sampled viable region of the row acting alone under the "
        "zero-order hold (default: continuous time)")  //

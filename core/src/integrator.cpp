@@ -1,5 +1,6 @@
 /// @file
-/// SUNDIALS behind odilab::core::Integrator (CVODE Adams, CVODE BDF, ARKODE ERKStep).
+/// SUNDIALS behind odilab::core::Integrator (CVODE Adams, CVODE BDF, ARKODE ERKStep, ARKODE
+/// ARKStep as a fully implicit DIRK method).
 ///
 /// Ownership: every SUNDIALS object (context, vector, matrix, linear and nonlinear solver,
 /// solver memory) is held by a unique_ptr with its SUNDIALS destructor, declared in the order
@@ -12,9 +13,10 @@
 /// advance_to() rethrows it once the SUNDIALS call has returned (time() and state() are then
 /// the last good point, message() names the exception). A right-hand side that returns
 /// non-finite values is reported to the solver as a recoverable failure, so that it retries
-/// with a smaller step; if that does not help, advance_to() reports Failure. ERKStep in
-/// SUNDIALS 6.4 cannot recover from a recoverable failure (positive code): with arkode-erk it
-/// ends advance_to() with Failure, like a negative code.
+/// with a smaller step; if that does not help, advance_to() reports Failure. ERKStep and ARKStep
+/// in SUNDIALS 6.4 cannot recover from a recoverable failure (positive code; ARKStep only inside
+/// its Newton iteration): with arkode-erk and arkode-dirk it ends advance_to() with Failure, like
+/// a negative code.
 ///
 /// Errors: SUNDIALS' error printing goes to a handler that stores the message instead of
 /// writing to stderr; a failure of advance_to() reports it in message(). Setup calls that fail
@@ -22,12 +24,18 @@
 ///
 /// Restarts: the first reset() creates the solver memory; later ones call CVodeReInit or
 /// ERKStepReInit, which zero SUNDIALS' counters, so the counters seen so far are folded into
-/// `base` first.
+/// `base` first. ARKStep (DIRK) restarts with ARKStepReset, which keeps its counters and its step
+/// size; its linear solver still forms a new Jacobian at the first step after it (one per restart
+/// measured), as CVODE's does after CVodeReInit.
+///
+/// Jacobians (CVODE BDF, ARKODE DIRK): no Jacobian function is given, so SUNDIALS forms the dense
+/// Jacobian by difference quotients, one right-hand side per state (counted in rhs_evals).
 
 #include "odilab/core/integrator.hpp"
 
 #include "odilab/core/error.hpp"
 
+#include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
@@ -38,6 +46,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <fmt/format.h>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -64,13 +73,35 @@ struct LinearSolverFree {
 struct NonlinearSolverFree {
   void operator()(SUNNonlinearSolver nls) const { SUNNonlinSolFree(nls); }
 };
+/// Which SUNDIALS package owns a solver memory.
+enum class Package { kCvode, kErkStep, kArkStep };
+
+Package package_of(IntegratorMethod method) {
+  switch (method) {
+    case IntegratorMethod::CvodeAdams:
+    case IntegratorMethod::CvodeBdf:
+      break;
+    case IntegratorMethod::ArkodeErk:
+      return Package::kErkStep;
+    case IntegratorMethod::ArkodeDirk:
+      return Package::kArkStep;
+  }
+  return Package::kCvode;
+}
+
 struct SolverMemoryFree {
-  bool cvode = true;
+  Package package = Package::kCvode;
   void operator()(void* mem) const {
-    if (cvode) {
-      CVodeFree(&mem);
-    } else {
-      ERKStepFree(&mem);
+    switch (package) {
+      case Package::kCvode:
+        CVodeFree(&mem);
+        break;
+      case Package::kErkStep:
+        ERKStepFree(&mem);
+        break;
+      case Package::kArkStep:
+        ARKStepFree(&mem);
+        break;
     }
   }
 };
@@ -84,6 +115,11 @@ using NonlinearSolverPtr =
 using SolverMemoryPtr = std::unique_ptr<void, SolverMemoryFree>;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+/// Relative change of gamma that triggers a new Newton matrix in ARKStep (see create_solver).
+constexpr double kDirkDeltaGammaMax = 0.01;
+constexpr const char* kMethodNames = "cvode-adams, cvode-bdf, arkode-erk or arkode-dirk";
+constexpr std::array kAllMethods = {IntegratorMethod::CvodeAdams, IntegratorMethod::CvodeBdf,
+                                    IntegratorMethod::ArkodeErk, IntegratorMethod::ArkodeDirk};
 
 void validate(Eigen::Index dim, const RhsFunction& rhs, const IntegratorSettings& s) {
   if (dim < 1) {
@@ -96,10 +132,11 @@ void validate(Eigen::Index dim, const RhsFunction& rhs, const IntegratorSettings
     case IntegratorMethod::CvodeAdams:
     case IntegratorMethod::CvodeBdf:
     case IntegratorMethod::ArkodeErk:
+    case IntegratorMethod::ArkodeDirk:
       break;
     default:
       throw InvalidInput("integrator.method", std::to_string(static_cast<int>(s.method)),
-                         "cvode-adams, cvode-bdf or arkode-erk");
+                         kMethodNames);
   }
   require_positive("integrator.rtol", s.rtol);
   require_positive("integrator.atol", s.atol);
@@ -134,24 +171,25 @@ std::string_view to_string(IntegratorMethod method) {
       return "cvode-bdf";
     case IntegratorMethod::ArkodeErk:
       return "arkode-erk";
+    case IntegratorMethod::ArkodeDirk:
+      return "arkode-dirk";
   }
   return "unknown";
 }
 
 IntegratorMethod parse_integrator_method(std::string_view text, const std::string& parameter) {
-  for (const auto method :
-       {IntegratorMethod::CvodeAdams, IntegratorMethod::CvodeBdf, IntegratorMethod::ArkodeErk}) {
+  for (const auto method : kAllMethods) {
     if (text == to_string(method)) {
       return method;
     }
   }
-  throw InvalidInput(parameter, std::string(text), "cvode-adams, cvode-bdf or arkode-erk");
+  throw InvalidInput(parameter, std::string(text), kMethodNames);
 }
 
 struct Integrator::Impl {
   Impl(Eigen::Index n, RhsFunction f, const IntegratorSettings& s);
 
-  bool uses_cvode() const { return settings.method != IntegratorMethod::ArkodeErk; }
+  Package package() const { return package_of(settings.method); }
   Eigen::Map<Eigen::VectorXd> y_map() { return {N_VGetArrayPointer(y.get()), dim}; }
 
   /// Throws std::runtime_error unless a call that fails only on misuse or out of memory (setup,
@@ -209,7 +247,8 @@ Integrator::Impl::Impl(Eigen::Index n, RhsFunction f, const IntegratorSettings& 
   if (!y) {
     throw std::runtime_error("odilab::core::Integrator: N_VNew_Serial failed");
   }
-  if (settings.method == IntegratorMethod::CvodeBdf) {
+  if (settings.method == IntegratorMethod::CvodeBdf ||
+      settings.method == IntegratorMethod::ArkodeDirk) {
     matrix.reset(SUNDenseMatrix(size, size, ctx));
     if (!matrix) {
       throw std::runtime_error("odilab::core::Integrator: SUNDenseMatrix failed");
@@ -236,9 +275,9 @@ void Integrator::Impl::check(int flag, const char* call) const {
 }
 
 void Integrator::Impl::create_solver(double t0) {
-  if (uses_cvode()) {
+  if (package() == Package::kCvode) {
     const int lmm = settings.method == IntegratorMethod::CvodeBdf ? CV_BDF : CV_ADAMS;
-    memory = SolverMemoryPtr(CVodeCreate(lmm, context.get()), SolverMemoryFree{true});
+    memory = SolverMemoryPtr(CVodeCreate(lmm, context.get()), SolverMemoryFree{Package::kCvode});
     if (!memory) {
       throw std::runtime_error("odilab::core::Integrator: CVodeCreate failed");
     }
@@ -258,9 +297,41 @@ void Integrator::Impl::create_solver(double t0) {
     if (nonlinear_solver) {
       check(CVodeSetNonlinearSolver(mem, nonlinear_solver.get()), "CVodeSetNonlinearSolver");
     }
+  } else if (package() == Package::kArkStep) {
+    // Fully implicit: no explicit part (fe = nullptr), f is the implicit part fi.
+    memory =
+        SolverMemoryPtr(ARKStepCreate(nullptr, &Impl::rhs_callback, t0, y.get(), context.get()),
+                        SolverMemoryFree{Package::kArkStep});
+    if (!memory) {
+      throw std::runtime_error("odilab::core::Integrator: ARKStepCreate failed");
+    }
+    void* mem = memory.get();
+    check(ARKStepSetErrHandlerFn(mem, &Impl::error_callback, this), "ARKStepSetErrHandlerFn");
+    check(ARKStepSetUserData(mem, this), "ARKStepSetUserData");
+    // Order 4: ARKODE's default DIRK table of that order (SDIRK 5-stage, L-stable).
+    check(ARKStepSetOrder(mem, 4), "ARKStepSetOrder");
+    check(ARKStepSStolerances(mem, settings.rtol, settings.atol), "ARKStepSStolerances");
+    check(ARKStepSetMaxNumSteps(mem, settings.max_steps), "ARKStepSetMaxNumSteps");
+    check(ARKStepSetMaxStep(mem, settings.max_step), "ARKStepSetMaxStep");
+    check(ARKStepSetInitStep(mem, settings.initial_step), "ARKStepSetInitStep");
+    // Newton (ARKStep's default nonlinear solver) with the dense direct solver; no Jacobian
+    // function: difference quotients.
+    check(ARKStepSetLinearSolver(mem, linear_solver.get(), matrix.get()), "ARKStepSetLinearSolver");
+    // Rebuild the Newton matrix I - gamma J (from the saved Jacobian: no new difference
+    // quotients) once gamma = h a_ii has changed by 1 %, not ARKODE's default 20 %. With 20 %, a
+    // step cut short by a stop time was accepted with a Newton iterate far from converged: an
+    // oscillator x'' = -4 x stopped every 0.25 s for 10 s at rtol 1e-8 ended 1.6e-4 off the closed
+    // form (15 % of the nonlinear iterations failed); with 1 % it is 3.3e-9, with as many setups.
+    check(ARKStepSetDeltaGammaMax(mem, kDirkDeltaGammaMax), "ARKStepSetDeltaGammaMax");
+    // Each stage's Newton iteration starts from the interpolant of the last step extrapolated to
+    // the stage time (ARKODE's "maximum order" predictor), not from y_n (its default): on 150
+    // damped oscillators at rtol 1e-10 over 3 s the default left an error of 1.5e-7 with 4
+    // convergence failures, this one 1e-11 with none and 4 % fewer right-hand sides. After a
+    // restart (no interpolant yet) ARKODE uses y_n.
+    check(ARKStepSetPredictorMethod(mem, 1), "ARKStepSetPredictorMethod");
   } else {
     memory = SolverMemoryPtr(ERKStepCreate(&Impl::rhs_callback, t0, y.get(), context.get()),
-                             SolverMemoryFree{false});
+                             SolverMemoryFree{Package::kErkStep});
     if (!memory) {
       throw std::runtime_error("odilab::core::Integrator: ERKStepCreate failed");
     }
@@ -277,14 +348,22 @@ void Integrator::Impl::create_solver(double t0) {
 
 void Integrator::Impl::restart_solver(double t0) {
   update_counters();
-  base = counters;
-  ++base.restarts;
-  counters = base;
-  if (uses_cvode()) {
-    check(CVodeReInit(memory.get(), t0, y.get()), "CVodeReInit");
-  } else {
-    check(ERKStepReInit(memory.get(), &Impl::rhs_callback, t0, y.get()), "ERKStepReInit");
+  switch (package()) {
+    case Package::kCvode:
+      base = counters;
+      check(CVodeReInit(memory.get(), t0, y.get()), "CVodeReInit");
+      break;
+    case Package::kErkStep:
+      base = counters;
+      check(ERKStepReInit(memory.get(), &Impl::rhs_callback, t0, y.get()), "ERKStepReInit");
+      break;
+    case Package::kArkStep:
+      // ARKStepReset keeps SUNDIALS' counters: nothing to fold.
+      check(ARKStepReset(memory.get(), t0, y.get()), "ARKStepReset");
+      break;
   }
+  ++base.restarts;
+  counters.restarts = base.restarts;
 }
 
 void Integrator::Impl::install_event() {
@@ -295,23 +374,36 @@ void Integrator::Impl::install_event() {
   void* mem = memory.get();
   const int count = event ? 1 : 0;
   auto* g = event ? &Impl::event_callback : nullptr;
-  if (uses_cvode()) {
-    check(CVodeRootInit(mem, count, g), "CVodeRootInit");
-  } else {
-    check(ERKStepRootInit(mem, count, g), "ERKStepRootInit");
+  switch (package()) {
+    case Package::kCvode:
+      check(CVodeRootInit(mem, count, g), "CVodeRootInit");
+      break;
+    case Package::kErkStep:
+      check(ERKStepRootInit(mem, count, g), "ERKStepRootInit");
+      break;
+    case Package::kArkStep:
+      check(ARKStepRootInit(mem, count, g), "ARKStepRootInit");
+      break;
   }
   if (event) {
     // SUNDIALS' convention: +1 counts only increasing g, -1 only decreasing g, 0 both.
     int rootdir = direction == EventDirection::Rising    ? 1
                   : direction == EventDirection::Falling ? -1
                                                          : 0;
-    if (uses_cvode()) {
-      check(CVodeSetRootDirection(mem, &rootdir), "CVodeSetRootDirection");
-      // An event function that is zero at the start is expected (reset on a contact).
-      check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-    } else {
-      check(ERKStepSetRootDirection(mem, &rootdir), "ERKStepSetRootDirection");
-      check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
+    // An event function that is zero at the start is expected (reset on a contact).
+    switch (package()) {
+      case Package::kCvode:
+        check(CVodeSetRootDirection(mem, &rootdir), "CVodeSetRootDirection");
+        check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+        break;
+      case Package::kErkStep:
+        check(ERKStepSetRootDirection(mem, &rootdir), "ERKStepSetRootDirection");
+        check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
+        break;
+      case Package::kArkStep:
+        check(ARKStepSetRootDirection(mem, &rootdir), "ARKStepSetRootDirection");
+        check(ARKStepSetNoInactiveRootWarn(mem), "ARKStepSetNoInactiveRootWarn");
+        break;
     }
   }
   event_active = static_cast<bool>(event);
@@ -322,21 +414,34 @@ void Integrator::Impl::update_counters() {
   long steps = 0;
   long rhs_evals = 0;
   long jacobian_rhs_evals = 0;
+  long jacobian_evals = 0;
   long event_evals = 0;
   long error_fails = 0;
   long convergence_fails = 0;
   int flags = 0;  // bitwise OR of the getters' codes: nonzero iff one failed
-  if (uses_cvode()) {
+  if (package() == Package::kCvode) {
     flags |= CVodeGetNumSteps(mem, &steps);
     flags |= CVodeGetNumRhsEvals(mem, &rhs_evals);
     if (linear_solver) {
       flags |= CVodeGetNumLinRhsEvals(mem, &jacobian_rhs_evals);
+      flags |= CVodeGetNumJacEvals(mem, &jacobian_evals);
     }
     if (event_active) {
       flags |= CVodeGetNumGEvals(mem, &event_evals);
     }
     flags |= CVodeGetNumErrTestFails(mem, &error_fails);
     flags |= CVodeGetNumNonlinSolvConvFails(mem, &convergence_fails);
+  } else if (package() == Package::kArkStep) {
+    long explicit_rhs_evals = 0;  // always 0: no explicit part
+    flags |= ARKStepGetNumSteps(mem, &steps);
+    flags |= ARKStepGetNumRhsEvals(mem, &explicit_rhs_evals, &rhs_evals);
+    flags |= ARKStepGetNumLinRhsEvals(mem, &jacobian_rhs_evals);
+    flags |= ARKStepGetNumJacEvals(mem, &jacobian_evals);
+    if (event_active) {
+      flags |= ARKStepGetNumGEvals(mem, &event_evals);
+    }
+    flags |= ARKStepGetNumErrTestFails(mem, &error_fails);
+    flags |= ARKStepGetNumNonlinSolvConvFails(mem, &convergence_fails);
   } else {
     flags |= ERKStepGetNumSteps(mem, &steps);
     flags |= ERKStepGetNumRhsEvals(mem, &rhs_evals);
@@ -349,6 +454,7 @@ void Integrator::Impl::update_counters() {
   check(flags, "reading the solver's counters");
   counters.steps = base.steps + steps;
   counters.rhs_evals = base.rhs_evals + rhs_evals + jacobian_rhs_evals;
+  counters.jacobian_evals = base.jacobian_evals + jacobian_evals;
   counters.event_evals = base.event_evals + event_evals;
   counters.failed_steps = base.failed_steps + error_fails + convergence_fails;
   counters.restarts = base.restarts;
@@ -488,13 +594,21 @@ AdvanceStatus Integrator::advance_to(double t_stop) {
   // event); it then interpolates to t_stop without stepping, and its stop time, which it has
   // not passed, must not be moved behind it (SUNDIALS rejects that).
   sunrealtype t_solver = s.t;
-  if (s.uses_cvode()) {
+  if (s.package() == Package::kCvode) {
     flag = CVodeGetCurrentTime(mem, &t_solver);
     if (flag == CV_SUCCESS && t_stop > t_solver) {
       flag = CVodeSetStopTime(mem, t_stop);
     }
     if (flag == CV_SUCCESS) {
       flag = CVode(mem, t_stop, s.y.get(), &t_reached, CV_NORMAL);
+    }
+  } else if (s.package() == Package::kArkStep) {
+    flag = ARKStepGetCurrentTime(mem, &t_solver);
+    if (flag == ARK_SUCCESS && t_stop > t_solver) {
+      flag = ARKStepSetStopTime(mem, t_stop);
+    }
+    if (flag == ARK_SUCCESS) {
+      flag = ARKStepEvolve(mem, t_stop, s.y.get(), &t_reached, ARK_NORMAL);
     }
   } else {
     flag = ERKStepGetCurrentTime(mem, &t_solver);

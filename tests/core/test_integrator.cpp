@@ -24,7 +24,7 @@ using ConstRef = const Eigen::Ref<const VectorXd>&;
 using Ref = Eigen::Ref<VectorXd>;
 
 constexpr std::array kMethods = {IntegratorMethod::CvodeAdams, IntegratorMethod::CvodeBdf,
-                                 IntegratorMethod::ArkodeErk};
+                                 IntegratorMethod::ArkodeErk, IntegratorMethod::ArkodeDirk};
 
 IntegratorSettings tight(IntegratorMethod method) {
   IntegratorSettings s;
@@ -270,7 +270,8 @@ TEST_P(IntegratorMethodTest, NegativeRhsCodeGivesFailureWithMessage) {
 
 TEST_P(IntegratorMethodTest, PositiveRhsCodeIsRecoveredByCvode) {
   // One recoverable failure in the middle of the run: CVODE retries with a smaller step.
-  // ERKStep (SUNDIALS 6.4) cannot recover from one and fails instead.
+  // ERKStep and ARKStep (SUNDIALS 6.4) cannot recover from one there and fail instead (ARKStep
+  // recovers only inside its Newton iteration).
   int calls = 0;
   Integrator integrator(
       2,
@@ -281,7 +282,7 @@ TEST_P(IntegratorMethodTest, PositiveRhsCodeIsRecoveredByCvode) {
       },
       tight(GetParam()));
   integrator.reset(0.0, Eigen::Vector2d(1.0, 0.0));
-  if (GetParam() == IntegratorMethod::ArkodeErk) {
+  if (GetParam() == IntegratorMethod::ArkodeErk || GetParam() == IntegratorMethod::ArkodeDirk) {
     EXPECT_EQ(integrator.advance_to(2.0), AdvanceStatus::Failure);
     EXPECT_NE(integrator.message().find("recoverable"), std::string::npos) << integrator.message();
     return;
@@ -435,6 +436,7 @@ TEST(IntegratorSettingsTest, MethodNamesRoundTrip) {
   EXPECT_EQ(to_string(IntegratorMethod::CvodeAdams), "cvode-adams");
   EXPECT_EQ(to_string(IntegratorMethod::CvodeBdf), "cvode-bdf");
   EXPECT_EQ(to_string(IntegratorMethod::ArkodeErk), "arkode-erk");
+  EXPECT_EQ(to_string(IntegratorMethod::ArkodeDirk), "arkode-dirk");
   EXPECT_EQ(invalid_parameter([] { parse_integrator_method("CVODE-BDF", "plant.integrator"); }),
             "plant.integrator");
   EXPECT_EQ(invalid_parameter([] { parse_integrator_method("rk4"); }), "integrator");

@@ -1,7 +1,8 @@
 #pragma once
 
 /// @file
-/// Numerical integration of x' = f(t, x) with SUNDIALS (CVODE Adams, CVODE BDF, ARKODE ERK).
+/// Numerical integration of x' = f(t, x) with SUNDIALS (CVODE Adams, CVODE BDF, ARKODE ERK,
+/// ARKODE DIRK).
 ///
 /// This is the only place odilab links SUNDIALS: the static archives are linked into the
 /// shared odilab_core library with their symbols hidden (see docs/design.md and
@@ -9,7 +10,8 @@
 ///
 /// Semantics, designed for zero-order-hold plants stepped tick by tick:
 /// * `reset(t0, x0)` (re)starts the integration; call it whenever the right-hand side
-///   changes discontinuously (a new held input). A restart drops CVODE to order 1.
+///   changes discontinuously (a new held input). A restart drops CVODE to order 1; ARKODE DIRK
+///   keeps its step size. Both implicit methods form a new Jacobian at the first step after it.
 /// * `advance_to(t_stop)` integrates to exactly `t_stop` (the solver never steps past it),
 ///   or stops earlier at the first event, whose time and state are then reported.
 /// * Counters accumulate over restarts.
@@ -28,9 +30,13 @@ enum class IntegratorMethod {
   CvodeAdams,  ///< CVODE, variable-order Adams-Moulton with fixed-point iteration (non-stiff)
   CvodeBdf,    ///< CVODE, variable-order BDF with Newton iteration and dense direct solver (stiff)
   ArkodeErk,   ///< ARKODE ERKStep, adaptive explicit Runge-Kutta (default table, order 4); one-step
+  /// ARKODE ARKStep, fully implicit: diagonally implicit Runge-Kutta (default table of order 4,
+  /// SDIRK 5-stage), Newton iteration with the dense direct solver and difference-quotient
+  /// Jacobian (stiff); one-step. Restarts keep its step size (ARKStepReset).
+  ArkodeDirk,
 };
 
-/// "cvode-adams", "cvode-bdf" or "arkode-erk".
+/// "cvode-adams", "cvode-bdf", "arkode-erk" or "arkode-dirk".
 std::string_view to_string(IntegratorMethod method);
 /// Parses the names of to_string(); throws InvalidInput naming `parameter` otherwise.
 IntegratorMethod parse_integrator_method(std::string_view text,
@@ -48,8 +54,10 @@ struct IntegratorSettings {
 
 /// Work counters, accumulated over every restart since construction.
 struct IntegratorCounters {
-  long steps = 0;         ///< accepted internal steps
-  long rhs_evals = 0;     ///< right-hand-side evaluations (including those for Jacobians)
+  long steps = 0;      ///< accepted internal steps
+  long rhs_evals = 0;  ///< right-hand-side evaluations (including those for Jacobians)
+  /// Jacobians formed (by difference quotients, dim() right-hand sides each; implicit methods)
+  long jacobian_evals = 0;
   long event_evals = 0;   ///< event-function evaluations
   long failed_steps = 0;  ///< error-test and convergence failures
   long restarts = 0;      ///< calls to reset() after the first
@@ -58,9 +66,10 @@ struct IntegratorCounters {
 /// Right-hand side: writes f(t, x) into `xdot` (same size as x). Returns 0 on success,
 /// a positive value for a recoverable failure (the solver retries with a smaller step),
 /// a negative value for an unrecoverable one (advance_to() then reports Failure). ARKODE's
-/// ERKStep (SUNDIALS 6.4) cannot recover from a positive code: with ArkodeErk it also ends in
-/// Failure. A non-finite xdot counts as recoverable. An exception thrown here is caught at the
-/// C boundary and rethrown by advance_to() once SUNDIALS has returned.
+/// ERKStep and ARKStep (SUNDIALS 6.4) cannot recover from a positive code (ARKStep only inside
+/// its Newton iteration): with ArkodeErk and ArkodeDirk it usually also ends in Failure. A
+/// non-finite xdot counts as recoverable. An exception thrown here is caught at the C boundary and
+/// rethrown by advance_to() once SUNDIALS has returned.
 using RhsFunction = std::function<int(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                       Eigen::Ref<Eigen::VectorXd> xdot)>;
 
