@@ -116,6 +116,8 @@ core::IntegratorMethod sundials_method(PlantIntegrator integrator) {
       return core::IntegratorMethod::CvodeAdams;
     case PlantIntegrator::kCvodeBdf:
       return core::IntegratorMethod::CvodeBdf;
+    case PlantIntegrator::kArkodeDirk:
+      return core::IntegratorMethod::ArkodeDirk;
     case PlantIntegrator::kArkodeErk:
     case PlantIntegrator::kSimbodyRungeKuttaMerson:
       break;
@@ -398,6 +400,8 @@ std::string_view to_string(PlantIntegrator integrator) {
       return "cvode-bdf";
     case PlantIntegrator::kArkodeErk:
       return "arkode-erk";
+    case PlantIntegrator::kArkodeDirk:
+      return "arkode-dirk";
     case PlantIntegrator::kSimbodyRungeKuttaMerson:
       return "simbody-rkm";
   }
@@ -407,13 +411,13 @@ std::string_view to_string(PlantIntegrator integrator) {
 PlantIntegrator parse_plant_integrator(std::string_view text, const std::string& parameter) {
   for (const auto integrator :
        {PlantIntegrator::kCvodeAdams, PlantIntegrator::kCvodeBdf, PlantIntegrator::kArkodeErk,
-        PlantIntegrator::kSimbodyRungeKuttaMerson}) {
+        PlantIntegrator::kArkodeDirk, PlantIntegrator::kSimbodyRungeKuttaMerson}) {
     if (text == to_string(integrator)) {
       return integrator;
     }
   }
   throw core::InvalidInput(parameter, std::string(text),
-                           "cvode-adams, cvode-bdf, arkode-erk or simbody-rkm");
+                           "cvode-adams, cvode-bdf, arkode-erk, arkode-dirk or simbody-rkm");
 }
 
 // ---- The plant ------------------------------------------------------------------------------
@@ -735,6 +739,7 @@ StepStatus MultibodyPlant::Impl::advance() {
   const StepStatus status = rkm ? advance_rkm(t_next) : advance_sundials(t_next);
   total.steps += last.steps;
   total.rhs_evals += last.rhs_evals;
+  total.jacobian_evals += last.jacobian_evals;
   total.failed_steps += last.failed_steps;
   total.restarts += last.restarts;
   if (status != StepStatus::kOk) {
@@ -765,6 +770,7 @@ StepStatus MultibodyPlant::Impl::advance_sundials(double t_next) {
   const core::IntegratorCounters& after = integrator->counters();
   last.steps = after.steps - before.steps;
   last.rhs_evals = after.rhs_evals - before.rhs_evals;
+  last.jacobian_evals = after.jacobian_evals - before.jacobian_evals;
   last.failed_steps = after.failed_steps - before.failed_steps;
   const Eigen::VectorXd& x = integrator->state();
   SimTK::Vector& out = state.updY();

@@ -213,7 +213,7 @@ TEST(MultibodyPlantSlider, CubicReferenceIsTheDoubleIntegralOfTheHeldAcceleratio
   const double a = 2.0;  // m/s^2
   for (const auto integrator :
        {PlantIntegrator::kCvodeAdams, PlantIntegrator::kCvodeBdf, PlantIntegrator::kArkodeErk,
-        PlantIntegrator::kSimbodyRungeKuttaMerson}) {
+        PlantIntegrator::kArkodeDirk, PlantIntegrator::kSimbodyRungeKuttaMerson}) {
     const SliderRun run = slider_run(ReferenceInterpolation::kCubic, integrator, a, 200);
     EXPECT_GT(run.x.back(), 0.9);  // 1 s at 2 m/s^2: it travels about 1 m
     EXPECT_LT(slider_error_to_closed_form(run, a), 1e-8) << to_string(integrator);
@@ -227,8 +227,8 @@ TEST(MultibodyPlantSlider, CubicReferenceIsTheDoubleIntegralOfTheHeldAcceleratio
 
 TEST(MultibodyPlantSlider, SundialsContinuesOverTheCubicReferenceAndRestartsOverAHeldOne) {
   const int ticks = 200;
-  for (const auto integrator :
-       {PlantIntegrator::kCvodeAdams, PlantIntegrator::kCvodeBdf, PlantIntegrator::kArkodeErk}) {
+  for (const auto integrator : {PlantIntegrator::kCvodeAdams, PlantIntegrator::kCvodeBdf,
+                                PlantIntegrator::kArkodeErk, PlantIntegrator::kArkodeDirk}) {
     // Only the first tick after reset() restarts (its reference is the command, held).
     EXPECT_EQ(slider_run(ReferenceInterpolation::kCubic, integrator, 2.0, ticks).counters.restarts,
               1)
@@ -241,6 +241,29 @@ TEST(MultibodyPlantSlider, SundialsContinuesOverTheCubicReferenceAndRestartsOver
                        2.0, ticks)
                 .counters.restarts,
             ticks);
+}
+
+TEST(MultibodyPlantSlider, ImplicitMethodsFormAJacobianAfterEveryRestart) {
+  // The held reference restarts the integrator at every tick, and both implicit methods then form
+  // a new difference-quotient Jacobian at their first step (after CVodeReInit, and after
+  // ARKStepReset although that keeps ARKODE's counters and step size); over the cubic reference
+  // they continue and keep it for many ticks.
+  const int ticks = 200;
+  for (const auto integrator : {PlantIntegrator::kCvodeBdf, PlantIntegrator::kArkodeDirk}) {
+    const PlantCounters held =
+        slider_run(ReferenceInterpolation::kHold, integrator, 2.0, ticks).counters;
+    const PlantCounters cubic =
+        slider_run(ReferenceInterpolation::kCubic, integrator, 2.0, ticks).counters;
+    EXPECT_GE(held.jacobian_evals, ticks) << to_string(integrator);
+    EXPECT_LT(cubic.jacobian_evals, ticks / 2) << to_string(integrator);
+    EXPECT_GT(cubic.jacobian_evals, 0) << to_string(integrator);
+    // Each Jacobian of the slider's 2 states costs 2 right-hand sides, counted in rhs_evals, and
+    // every step at least one more.
+    EXPECT_GE(held.rhs_evals, 2 * held.jacobian_evals + held.steps) << to_string(integrator);
+  }
+  EXPECT_EQ(slider_run(ReferenceInterpolation::kHold, PlantIntegrator::kCvodeAdams, 2.0, ticks)
+                .counters.jacobian_evals,
+            0);
 }
 
 TEST(MultibodyPlantSlider, ReferenceInterpolationNamesRoundTrip) {
@@ -320,7 +343,8 @@ TEST(MultibodyPlantIiwa, SundialsAgreesWithRungeKuttaMersonUnderAPdServo) {
     EXPECT_GT((reference.col(ticks - 1) - reference.col(0)).norm(), 0.1);  // it moves
     for (const auto& [integrator, rtol] : {std::pair{PlantIntegrator::kArkodeErk, 1e-7},
                                            std::pair{PlantIntegrator::kCvodeAdams, 1e-10},
-                                           std::pair{PlantIntegrator::kCvodeBdf, 1e-9}}) {
+                                           std::pair{PlantIntegrator::kCvodeBdf, 1e-9},
+                                           std::pair{PlantIntegrator::kArkodeDirk, 1e-9}}) {
       const double error =
           (servo_run(integrator, rtol, ticks, interpolation) - reference).cwiseAbs().maxCoeff();
       EXPECT_LT(error, 1e-7) << to_string(integrator) << ", " << to_string(interpolation);
@@ -398,6 +422,8 @@ TEST(MultibodyPlantIiwa, RejectsBadInputNamingIt) {
   o.friction_velocity = 0;
   EXPECT_EQ(parameter_of(build(o)), "friction_velocity");
   EXPECT_EQ(parse_plant_integrator("simbody-rkm"), PlantIntegrator::kSimbodyRungeKuttaMerson);
+  EXPECT_EQ(parse_plant_integrator("arkode-dirk"), PlantIntegrator::kArkodeDirk);
+  EXPECT_EQ(to_string(PlantIntegrator::kArkodeDirk), "arkode-dirk");
   EXPECT_EQ(parameter_of([] { parse_plant_integrator("euler"); }), "integrator");
 
   MultibodyPlant plant(iiwa14(), PlantOptions{});

@@ -30,9 +30,10 @@
 ///   (PlantOptions::friction_velocity) so that the right-hand side stays Lipschitz,
 /// * f_i the contact wrenches of the feet (ContactModel).
 ///
-/// Integrators: core's SUNDIALS wrapper (CVODE Adams, CVODE BDF, ARKODE explicit RK) with
-/// tolerances rtol, atol on the state [q; v]; Simbody's own Runge-Kutta-Merson integrator as the
-/// reference for tests and benchmarks (accuracy rtol; it projects on the constraints each step).
+/// Integrators: core's SUNDIALS wrapper (CVODE Adams, CVODE BDF, ARKODE explicit RK, ARKODE DIRK)
+/// with tolerances rtol, atol on the state [q; v]; Simbody's own Runge-Kutta-Merson integrator as
+/// the reference for tests and benchmarks (accuracy rtol; it projects on the constraints each
+/// step).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -79,10 +80,11 @@ enum class PlantIntegrator {
   kCvodeAdams,               ///< CVODE Adams-Moulton, fixed-point iteration (non-stiff)
   kCvodeBdf,                 ///< CVODE BDF, Newton with a dense direct solver (stiff)
   kArkodeErk,                ///< ARKODE ERKStep, explicit adaptive Runge-Kutta (one-step)
+  kArkodeDirk,               ///< ARKODE ARKStep, implicit SDIRK, Newton, dense (stiff, one-step)
   kSimbodyRungeKuttaMerson,  ///< Simbody's Runge-Kutta-Merson: the reference, for tests only
 };
 
-/// "cvode-adams", "cvode-bdf", "arkode-erk" or "simbody-rkm".
+/// "cvode-adams", "cvode-bdf", "arkode-erk", "arkode-dirk" or "simbody-rkm".
 std::string_view to_string(PlantIntegrator integrator);
 /// Parses the names of to_string(); throws core::InvalidInput naming `parameter` otherwise.
 PlantIntegrator parse_plant_integrator(std::string_view text,
@@ -192,8 +194,11 @@ struct PlantOptions {
 
 /// Work done by the integrator.
 struct PlantCounters {
-  long steps = 0;         ///< accepted internal steps
-  long rhs_evals = 0;     ///< right-hand-side evaluations (Simbody RKM: realizations)
+  long steps = 0;      ///< accepted internal steps
+  long rhs_evals = 0;  ///< right-hand-side evaluations (Simbody RKM: realizations)
+  /// Jacobians formed by difference quotients (CVODE BDF, ARKODE DIRK; each costs one
+  /// right-hand side per state, counted in rhs_evals)
+  long jacobian_evals = 0;
   long failed_steps = 0;  ///< error-test and convergence failures
   /// Ticks that restarted the integrator at t_k (Simbody RKM: every tick; SUNDIALS: every tick
   /// but those that continue over a continuous cubic reference).
