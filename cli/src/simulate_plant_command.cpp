@@ -190,12 +190,12 @@ int run_simulate_plant(const Args& args) {
       ("no-damping", po::bool_switch(), "ignore the URDF joint damping")    //
       ("no-friction", po::bool_switch(), "ignore the URDF joint friction")  //
       ("integrator", po::value<std::string>(),
-       "cvode-adams (default), cvode-bdf, arkode-erk or simbody-rkm (reference)")             //
-      ("rtol", po::value<std::string>(), "relative tolerance (default 1e-8)")                 //
-      ("atol", po::value<std::string>(), "absolute tolerance (default 1e-10)")                //
-      ("dt", po::value<std::string>(), "control period, one tick [s] (default 0.005)")        //
-      ("t-end", po::value<std::string>(), "duration [s] (default 2)")                         //
-      ("progress", po::value<std::string>()->default_value("auto"), "auto, always or never")  //
+       "cvode-bdf (default), cvode-adams, arkode-erk, arkode-dirk or simbody-rkm (reference)")  //
+      ("rtol", po::value<std::string>(), "relative tolerance (default 1e-8)")                   //
+      ("atol", po::value<std::string>(), "absolute tolerance (default 1e-10)")                  //
+      ("dt", po::value<std::string>(), "control period, one tick [s] (default 0.005)")          //
+      ("t-end", po::value<std::string>(), "duration [s] (default 2)")                           //
+      ("progress", po::value<std::string>()->default_value("auto"), "auto, always or never")    //
       ("out", po::value<std::string>()->default_value("results/plant"),
        "output folder (plant.csv, run.json)");
   simulate_plant::add_contact_options(options);

@@ -111,7 +111,7 @@ TEST(ScenarioReader, ReadsTheSectionsWithTheirDefaults) {
   EXPECT_EQ(s.constraints[0].group, "collision");
   EXPECT_EQ(analysis::kind_of(s.constraints[0].formulation),
             analysis::FormulationKind::kAdaptiveOdi);
-  EXPECT_EQ(s.plant.text("integrator"), "cvode-adams");
+  EXPECT_EQ(s.plant.text("integrator"), "cvode-bdf");
   EXPECT_EQ(s.sensor.integer("delay"), 0U);
   EXPECT_EQ(s.plant.where("rtol"), "s.yaml:1");  // a default is located at its map
 }
