@@ -30,9 +30,10 @@
 ///   (PlantOptions::friction_velocity) so that the right-hand side stays Lipschitz,
 /// * f_i the contact wrenches of the feet (ContactModel).
 ///
-/// Integrators: core's SUNDIALS wrapper (CVODE Adams, CVODE BDF, ARKODE explicit RK) with
-/// tolerances rtol, atol on the state [q; v]; Simbody's own Runge-Kutta-Merson integrator as the
-/// reference for tests and benchmarks (accuracy rtol; it projects on the constraints each step).
+/// Integrators: core's SUNDIALS wrapper (CVODE Adams, CVODE BDF, ARKODE explicit RK, ARKODE DIRK)
+/// with tolerances rtol, atol on the state [q; v]; Simbody's own Runge-Kutta-Merson integrator as
+/// the reference for tests and benchmarks (accuracy rtol; it projects on the constraints each
+/// step).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -79,10 +80,11 @@ enum class PlantIntegrator {
   kCvodeAdams,               ///< CVODE Adams-Moulton, fixed-point iteration (non-stiff)
   kCvodeBdf,                 ///< CVODE BDF, Newton with a dense direct solver (stiff)
   kArkodeErk,                ///< ARKODE ERKStep, explicit adaptive Runge-Kutta (one-step)
+  kArkodeDirk,               ///< ARKODE ARKStep, implicit SDIRK, Newton, dense (stiff, one-step)
   kSimbodyRungeKuttaMerson,  ///< Simbody's Runge-Kutta-Merson: the reference, for tests only
 };
 
-/// "cvode-adams", "cvode-bdf", "arkode-erk" or "simbody-rkm".
+/// "cvode-adams", "cvode-bdf", "arkode-erk", "arkode-dirk" or "simbody-rkm".
 std::string_view to_string(PlantIntegrator integrator);
 /// Parses the names of to_string(); throws core::InvalidInput naming `parameter` otherwise.
 PlantIntegrator parse_plant_integrator(std::string_view text,
@@ -166,11 +168,12 @@ struct AnkleFlexibility {
 /// Everything the plant needs besides the robot.
 struct PlantOptions {
   double dt_s = 0.005;  ///< control period (one tick) [s], finite, > 0
-  /// Integration method. Default chosen by bench_plant_stepping (iiwa14, 5 Hz PD servo, equal
-  /// joint-angle accuracy ~1e-7 rad): CVODE Adams took half of Simbody RKM's time with the
-  /// cubic reference and as long with the held one; BDF is faster still over the cubic
-  /// reference but the slowest wherever the integrator restarts every tick (docs/plants.md).
-  PlantIntegrator integrator = PlantIntegrator::kCvodeAdams;
+  /// Integration method. Default chosen by bench_plant_stiffness (docs/plants.md, "Integrators
+  /// on stiff robots"): at equal accuracy (1e-6 on q) CVODE BDF was the fastest method, or within
+  /// 1.10 of ARKODE DIRK, on every case measured (arm7 and iiwa14 with and without joint
+  /// friction, a small-inertia wrist, JVRC-1 on welded, compliant and unilateral feet), and
+  /// 1.7 (arm7 without friction) to 177 (a small-inertia wrist) times faster than CVODE Adams.
+  PlantIntegrator integrator = PlantIntegrator::kCvodeBdf;
   double rtol = 1e-8;   ///< relative tolerance (> 0); Simbody RKM: its accuracy
   double atol = 1e-10;  ///< absolute tolerance on every state entry (> 0); not used by RKM
   /// Largest internal step [s], >= 0; 0: none. SUNDIALS methods only.
@@ -192,8 +195,11 @@ struct PlantOptions {
 
 /// Work done by the integrator.
 struct PlantCounters {
-  long steps = 0;         ///< accepted internal steps
-  long rhs_evals = 0;     ///< right-hand-side evaluations (Simbody RKM: realizations)
+  long steps = 0;      ///< accepted internal steps
+  long rhs_evals = 0;  ///< right-hand-side evaluations (Simbody RKM: realizations)
+  /// Jacobians formed by difference quotients (CVODE BDF, ARKODE DIRK; each costs one
+  /// right-hand side per state, counted in rhs_evals)
+  long jacobian_evals = 0;
   long failed_steps = 0;  ///< error-test and convergence failures
   /// Ticks that restarted the integrator at t_k (Simbody RKM: every tick; SUNDIALS: every tick
   /// but those that continue over a continuous cubic reference).
