@@ -41,7 +41,8 @@ def makespan(times, ranks, threads, service):
     the remaining cases over 2 T per thread, T the threads of the job); rank 0's compute thread
     takes its chunks directly; a remote rank asks for two chunks at the start and, each time it
     finishes one, sends it back with a request for the next, so that the answer (served after
-    the earlier requests, `service` seconds each) arrives while it computes the chunk in hand.
+    the earlier requests, `service` seconds each) arrives while it computes the chunk in hand;
+    once fewer than 2 T cases are left, a rank that still holds a chunk gets no other.
     """
     cases = len(times)
     total_threads = ranks * threads
@@ -89,6 +90,9 @@ def makespan(times, ranks, threads, service):
         t, _, (kind, wanted), r = heapq.heappop(events)
         if kind == "answer":
             for _ in range(wanted):
+                # Near the end (fewer than 2 T cases left) a rank that holds a chunk gets none.
+                if (busy[r] or in_hand[r]) and cases - nxt < 2 * total_threads:
+                    break
                 work = take()
                 if work is not None:
                     in_hand[r].append(work)

@@ -10,7 +10,9 @@
 //                          wants 2 chunks: one to compute, one in hand; later ones want 1, or
 //                          0 after a "stop"); "0 0 THREADS 0 1\n" when interrupted: it
 //                          gives back the chunk it holds;
-//   0 -> worker  kAssign   "B1 E1 [B2 E2]" (up to WANT chunks) or "stop" (none left);
+//   0 -> worker  kAssign   "B1 E1 [B2 E2]" (up to WANT chunks), "none" (cases remain but
+//                          not for a rank that still holds one: fewer than 2 T are left, T
+//                          the job's threads) or "stop" (none left);
 //   worker -> 0  kFailure  "BEGIN END\n" + the exception's message (a case threw), answered
 //                          by "stop";
 //   every rank   broadcast "run FIRST" / "complete" / "refused" before the run, and
@@ -78,12 +80,9 @@ bool test_hook(const char* name, int rank, int chunk) {
   return r == rank && chunk >= n;
 }
 
-/// The chunks of an assignment "B1 E1 [B2 E2]" ("stop": none).
+/// The chunks of an assignment "B1 E1 [B2 E2]" (none for "stop" and "none").
 std::vector<std::pair<std::size_t, std::size_t>> parse_assignment(const std::string& text) {
   std::vector<std::pair<std::size_t, std::size_t>> chunks;
-  if (text == "stop") {
-    return chunks;
-  }
   std::istringstream in(text);
   std::size_t begin = 0;
   std::size_t end = 0;
@@ -110,7 +109,7 @@ void worker(const Rows& rows, const JournalOptions& options, const ProcessGroup&
     group.receive(MessageTag::kAssign, text, 0);
     pending = false;
     const auto chunks = parse_assignment(text);
-    stopped = stopped || chunks.empty();
+    stopped = stopped || text == "stop";
     queue.insert(queue.end(), chunks.begin(), chunks.end());
   };
   group.send(0, MessageTag::kRequest, fmt::format("0 0 {} 2\n", threads));
@@ -194,6 +193,12 @@ struct Coordinator {
       return options.chunk;
     }
     return std::clamp<std::size_t>(cases / (threads_of_job() * 32), 1, 256);
+  }
+
+  /// Cases not yet assigned (0 once assignments stopped).
+  std::size_t unassigned() {
+    const std::lock_guard<std::mutex> lock(mutex);
+    return stop_assigning ? 0 : spec.cases - std::min(next, spec.cases);
   }
 
   /// The next chunk for a rank with `threads` threads, or begin == end when there is none.
@@ -314,6 +319,9 @@ struct Coordinator {
         }
         std::string assignment;
         for (unsigned k = 0; k < std::min(wanted, 2U); ++k) {
+          if (!ranges.empty() && unassigned() < 2 * threads_of_job()) {
+            break;  // near the end: no chunk in hand that an idle rank could have computed
+          }
           const auto [b, e] = take(std::max(1U, worker_threads));
           if (b == e) {
             break;
@@ -321,8 +329,12 @@ struct Coordinator {
           ranges.emplace_back(b, e);
           assignment += fmt::format("{}{} {}", assignment.empty() ? "" : " ", b, e);
         }
-        group.send(from, MessageTag::kAssign, assignment.empty() ? "stop" : assignment);
-        if (assignment.empty() && ranges.empty()) {
+        if (assignment.empty()) {
+          // "none": cases remain, for this rank once it has finished the one it holds.
+          assignment = wanted > 0 && unassigned() > 0 ? "none" : "stop";
+        }
+        group.send(from, MessageTag::kAssign, assignment);
+        if (assignment == "stop" && ranges.empty()) {
           --remote;  // nothing in hand and nothing more to come: this rank has finished
         }
       }

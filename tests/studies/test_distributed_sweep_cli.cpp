@@ -222,6 +222,25 @@ TEST_F(MpiSweep, TwoRanksGiveTheBytesOfOneProcess) {
   }
 }
 
+TEST_F(MpiSweep, MoreRanksThanCasesGiveTheBytesOfOneProcess) {
+  // 4 ranks, 3 cases: a rank gets nothing, the others no chunk in hand near the end.
+  const Scratch dir;
+  std::string config = kScalarSweep;
+  config.replace(config.find("formulation = adaptive, damper, viability, cbf"), 46,
+                 "formulation = adaptive, damper, cbf");
+  config.replace(config.find("seed = 1:25:25"), 14, "seed = 1");
+  dir.write("few.ini", config);
+  ASSERT_EQ(
+      odilab({"sweep", "--config", "few.ini", "--out", "one", "--progress", "never"}, dir).code, 0);
+  const CliRun four = run_command(
+      mpirun(4),
+      {"sweep", "--config", "few.ini", "--out", "four", "--threads", "1", "--progress", "never"},
+      dir);
+  ASSERT_EQ(four.code, 0) << four.err;
+  EXPECT_NE(four.out.find("3 cases"), std::string::npos) << four.out;
+  EXPECT_EQ(read_text(dir / "four" / "sweep.csv"), read_text(dir / "one" / "sweep.csv"));
+}
+
 TEST_F(MpiSweep, AKilledRankLeavesAJournalThatResumesToTheSameBytes) {
   const Scratch dir;
   // 4 x 500 cases of 5 s in chunks of 10: hundreds of chunks, so that rank 1 dies with cases
