@@ -189,7 +189,11 @@ TEST(ArmCollision, EveryFormulationRunsToTheEndWithoutNaN) {
     ASSERT_EQ(static_cast<long>(r.csv.rows.size()), geometry(s).ticks) << name;
     for (std::size_t k = 0; k < r.csv.rows.size(); ++k) {
       for (std::size_t col = 0; col < r.csv.header.size(); ++col) {
-        if (r.csv.header[col] != "qp_status") {
+        if (r.csv.header[col] == "qp_conflict") {  // text: empty unless the QP was infeasible
+          EXPECT_TRUE(r.csv.rows[k][col].empty() ||
+                      r.csv.rows[k][r.csv.col("qp_status")] == "Infeasible")
+              << name << " at tick " << k;
+        } else if (r.csv.header[col] != "qp_status") {
           ASSERT_TRUE(std::isfinite(r.csv.num(k, col)))
               << name << ": " << r.csv.header[col] << " at tick " << k;
         }
