@@ -430,10 +430,12 @@ struct MultibodyPlant::Impl {
     return sys->tree.floating_base || !welds.empty() || !sys->tree.mimic_joints.empty();
   }
   /// The right-hand side is continuous at t_k (the cubic position reference) and the
-  /// integrator stands at the plant's state: a SUNDIALS integrator may continue.
+  /// integrator stands at the plant's state, or within atol of it (the last projection onto the
+  /// constraints moved no entry of the state by more than atol, the integrator's own absolute
+  /// accuracy): a SUNDIALS integrator may continue, keeping its order, step and Jacobian.
   bool may_continue() const {
     return primed && actuation.mode == ServoMode::kPosition &&
-           actuation.interpolation == ReferenceInterpolation::kCubic && !needs_projection();
+           actuation.interpolation == ReferenceInterpolation::kCubic && !projection_moved;
   }
   void hold_command_of_tick();
 
@@ -468,6 +470,7 @@ struct MultibodyPlant::Impl {
   std::unique_ptr<SimTK::RungeKuttaMersonIntegrator> rkm;
   double rkm_next_step = 0;        // RKM's predicted step size, carried over the restarts
   bool primed = false;             // the SUNDIALS integrator's state is the plant's, at t_k
+  bool projection_moved = false;   // the last tick's projection moved the state by > atol
   bool reference_started = false;  // a tick has run since reset(): start_q/v hold its end
   Eigen::VectorXd y;               // [q; u; z] at the start of a tick
 
@@ -677,6 +680,7 @@ void MultibodyPlant::Impl::set_state(const Eigen::VectorXd& q_reset,
   message.clear();
   rkm_next_step = 0;
   primed = false;
+  projection_moved = false;
   reference_started = false;
   refresh_outputs();
   hold_current_state();
@@ -747,7 +751,16 @@ StepStatus MultibodyPlant::Impl::advance() {
     return status;
   }
   if (needs_projection()) {
+    const SimTK::Vector& state_y = state.getY();
+    for (int i = 0; i < state_y.size(); ++i) {
+      y(i) = state_y[i];  // y is free until the next restart fills it
+    }
     sys->system.project(state, options.constraint_tolerance);
+    double moved = 0;
+    for (int i = 0; i < state_y.size(); ++i) {
+      moved = std::max(moved, std::abs(state_y[i] - y(i)));
+    }
+    projection_moved = moved > options.atol;
   }
   ++tick;
   message.clear();

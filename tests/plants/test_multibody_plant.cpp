@@ -574,6 +574,44 @@ TEST(MultibodyPlantJvrc1, WeldedFeetDoNotMoveWhileTheArmsSwing) {
   EXPECT_LE(worst_norm, plant.options().constraint_tolerance);
 }
 
+// With the cubic servo reference the integrator continues across a tick whose projection onto
+// the constraints (welds, unit quaternion, mimic couplers) moves the state by no more than
+// atol: BDF keeps its order, step and Jacobian. The run restarts on few ticks (4 of 60
+// measured), forms fewer Jacobians than ticks, and stays within 1e-6 rad and m of the same
+// swing integrated at a tolerance 100 times tighter.
+TEST(MultibodyPlantJvrc1, TheIntegratorContinuesAcrossTicksWhoseProjectionMovesLessThanAtol) {
+  const MultibodyPlant probe(jvrc1(), PlantOptions{});
+  PlantOptions options = jvrc1_options(probe, ContactModel::kWeld);
+  options.integrator = PlantIntegrator::kCvodeBdf;
+  const auto swing = [&](double rtol) {
+    PlantOptions o = options;
+    o.rtol = rtol;
+    o.atol = rtol / 100;
+    MultibodyPlant plant(jvrc1(), o);
+    plant.reset(jvrc1_posture(plant), Eigen::VectorXd::Zero(plant.nv()));
+    const Eigen::VectorXd q_joint0 = joint_part(plant, plant.q());
+    const int n = static_cast<int>(plant.joints().size());
+    for (int k = 0; k < 60; ++k) {  // 0.3 s of a 1 Hz, 0.5 rad swing of both shoulders
+      const double t = plant.time() + o.dt_s;
+      Eigen::VectorXd q_star = q_joint0, v_star = Eigen::VectorXd::Zero(n);
+      for (int j = 0; j < n; ++j) {
+        if (plant.joints()[std::size_t(j)].name.ends_with("SHOULDER_P")) {
+          q_star(j) += 0.5 * std::sin(2 * kPi * t);
+          v_star(j) = 0.5 * 2 * kPi * std::cos(2 * kPi * t);
+        }
+      }
+      EXPECT_EQ(plant.step(q_star, v_star), StepStatus::kOk) << plant.message();
+    }
+    return std::make_pair(Eigen::VectorXd(plant.q()), plant.total_counters());
+  };
+  const auto [q, counters] = swing(1e-6);
+  const auto [q_tight, counters_tight] = swing(1e-8);
+  EXPECT_LT(counters.restarts, 15) << "of 60 ticks";
+  EXPECT_LT(counters.jacobian_evals, 30) << "over 60 ticks";
+  EXPECT_LT((q - q_tight).lpNorm<Eigen::Infinity>(), 1e-6)
+      << "restarts " << counters.restarts << " and " << counters_tight.restarts;
+}
+
 void expect_balance_after_settling(ContactModel contact, double tolerance) {
   MultibodyPlant plant = standing_jvrc1(contact);
   const Eigen::VectorXd q_star = joint_part(plant, plant.q());

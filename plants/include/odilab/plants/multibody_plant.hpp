@@ -169,10 +169,10 @@ struct AnkleFlexibility {
 struct PlantOptions {
   double dt_s = 0.005;  ///< control period (one tick) [s], finite, > 0
   /// Integration method. Default chosen by bench_plant_stiffness (docs/plants.md, "Integrators
-  /// on stiff robots"): at equal accuracy (1e-6 on q) CVODE BDF was the fastest method, or within
-  /// 1.10 of ARKODE DIRK, on every case measured (arm7 and iiwa14 with and without joint
-  /// friction, a small-inertia wrist, JVRC-1 on welded, compliant and unilateral feet), and
-  /// 1.7 (arm7 without friction) to 177 (a small-inertia wrist) times faster than CVODE Adams.
+  /// on stiff robots"): at equal accuracy (1e-6 on q) CVODE BDF was the fastest method on every
+  /// case measured (arm7 and iiwa14 with and without joint friction, a small-inertia wrist,
+  /// JVRC-1 on welded, compliant and unilateral feet), and 1.7 (arm7 without friction) to 177
+  /// (a small-inertia wrist) times faster than CVODE Adams.
   PlantIntegrator integrator = PlantIntegrator::kCvodeBdf;
   double rtol = 1e-8;   ///< relative tolerance (> 0); Simbody RKM: its accuracy
   double atol = 1e-10;  ///< absolute tolerance on every state entry (> 0); not used by RKM
