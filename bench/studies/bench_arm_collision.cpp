@@ -30,18 +30,7 @@ void arm_collision(benchmark::State& state, const char* scenario, const char* se
   studies::apply_setting(document, "plant.servo", servo, "servo");
   studies::apply_setting(document, "formulation", formulation, "formulation");
   const studies::Scenario scenario_read = studies::read_scenario(document, file);
-  odilab::bench::StudyCounters counters;
-  for (auto _ : state) {
-    state.PauseTiming();
-    studies::ScenarioRun study(scenario_read);
-    state.ResumeTiming();
-    const auto outcome = study.run({});
-    benchmark::DoNotOptimize(outcome.ticks_done);
-    state.PauseTiming();
-    counters.add(study.simulation(), outcome.ticks_done);
-    state.ResumeTiming();
-  }
-  counters.report(state, scenario_read.t_end());
+  odilab::bench::run_study_benchmark(state, scenario_read);
 }
 
 }  // namespace

@@ -42,19 +42,7 @@ studies::Scenario standing(bool welded) {
 }
 
 void with_controller(benchmark::State& state, bool welded) {
-  const studies::Scenario scenario = standing(welded);
-  odilab::bench::StudyCounters counters;
-  for (auto _ : state) {
-    state.PauseTiming();
-    studies::ScenarioRun study(scenario);
-    state.ResumeTiming();
-    const auto outcome = study.run({});
-    benchmark::DoNotOptimize(outcome.ticks_done);
-    state.PauseTiming();
-    counters.add(study.simulation(), outcome.ticks_done);
-    state.ResumeTiming();
-  }
-  counters.report(state, scenario.t_end());
+  odilab::bench::run_study_benchmark(state, standing(welded));
 }
 
 void plant_alone(benchmark::State& state) {

@@ -1,14 +1,15 @@
 #pragma once
 
-// The counters of a closed-loop study benchmark (bench_arm_collision, bench_humanoid): real-time
-// factor, the per-tick split of the wall time, the controller's time per tick and the plant's
-// right-hand sides per tick, accumulated over the runs of a benchmark.
+// A closed-loop study benchmark (bench_arm_collision, bench_humanoid): runs a scenario once per
+// iteration (its construction untimed) and reports the real-time factor, the per-tick split of
+// the wall time, the controller's time per tick and the plant's right-hand sides per tick.
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <vector>
 
+#include "odilab/studies/scenario_run.hpp"
 #include "odilab/studies/simulation.hpp"
 
 namespace odilab::bench {
@@ -55,5 +56,21 @@ class StudyCounters {
   long ticks_ = 0;
   long runs_ = 0;
 };
+
+/// One run of `scenario` per iteration (no files), then StudyCounters::report.
+inline void run_study_benchmark(benchmark::State& state, const studies::Scenario& scenario) {
+  StudyCounters counters;
+  for (auto _ : state) {
+    state.PauseTiming();
+    studies::ScenarioRun study(scenario);
+    state.ResumeTiming();
+    const auto outcome = study.run({});
+    benchmark::DoNotOptimize(outcome.ticks_done);
+    state.PauseTiming();
+    counters.add(study.simulation(), outcome.ticks_done);
+    state.ResumeTiming();
+  }
+  counters.report(state, scenario.t_end());
+}
 
 }  // namespace odilab::bench

@@ -41,44 +41,29 @@ mpi=(mpirun -n 2 --oversubscribe)
 if [[ "$(id -u)" -eq 0 ]]; then mpi+=(--allow-run-as-root); fi
 
 now() { date +%s.%N; }
-one() {  # one process, one thread -> wall time
-  rm -rf "${work}/one"
+timed() {  # wall time of a command, its output discarded
   local s e
   s="$(now)"
-  "${odilab}" sweep --config "${config}" --out "${work}/one" --threads 1 --progress never >/dev/null
+  "$@" >/dev/null
   e="$(now)"
   echo "${e} - ${s}" | bc -l
 }
-two() {  # two ranks, one thread each -> wall time
-  rm -rf "${work}/two"
-  local s e
-  s="$(now)"
-  "${mpi[@]}" "${odilab}" sweep --config "${config}" --out "${work}/two" --threads 1 \
-    --progress never >/dev/null
-  e="$(now)"
-  echo "${e} - ${s}" | bc -l
+sweep() {  # CONFIG OUT [LAUNCHER...]: a one-thread sweep of CONFIG into a fresh OUT
+  local cfg="$1" out="$2"
+  shift 2
+  rm -rf "${out}"
+  "$@" "${odilab}" sweep --config "${cfg}" --out "${out}" --threads 1 --progress never
 }
-pair() {  # two independent single-threaded sweeps at once -> wall time of both
-  rm -rf "${work}/pa" "${work}/pb"
-  local s e a
-  s="$(now)"
-  "${odilab}" sweep --config "${config}" --out "${work}/pa" --threads 1 --progress never >/dev/null &
-  a=$!
-  "${odilab}" sweep --config "${config}" --out "${work}/pb" --threads 1 --progress never >/dev/null
+both() {  # two independent single-threaded sweeps at once
+  sweep "${config}" "${work}/pa" &
+  local a=$!
+  sweep "${config}" "${work}/pb"
   wait "${a}"
-  e="$(now)"
-  echo "${e} - ${s}" | bc -l
 }
-
-launcher() {  # mpirun -n 2 of the one-case sweep -> wall time
-  rm -rf "${work}/tiny"
-  local s e
-  s="$(now)"
-  "${mpi[@]}" "${odilab}" sweep --config "${work}/tiny.ini" --out "${work}/tiny" --threads 1 \
-    --progress never >/dev/null
-  e="$(now)"
-  echo "${e} - ${s}" | bc -l
-}
+one() { timed sweep "${config}" "${work}/one"; }                        # one process, one thread
+two() { timed sweep "${config}" "${work}/two" "${mpi[@]}"; }            # two ranks, one thread each
+pair() { timed both; }                                                  # the ceiling's run
+launcher() { timed sweep "${work}/tiny.ini" "${work}/tiny" "${mpi[@]}"; } # mpirun's own cost
 
 min() { echo "if ($1 < $2) $1 else $2" | bc -l; }
 t1=1000000000

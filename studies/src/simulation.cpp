@@ -153,6 +153,9 @@ struct Simulation::Impl {
   std::vector<bool> in_contact;                    // per foot, for the estimator
   std::vector<core::Vector6d> contact_wrenches;    // per foot, at the start of the last tick
   std::vector<plants::FootContact> foot_contacts;  // per foot (unilateral model)
+  // Whether step() evaluates them (a weld's reaction costs an acceleration solve): off only
+  // while run() writes no files, where nothing reads them.
+  bool contacts_wanted = true;
   BaseEstimationError est_error, est_max;
 
   std::vector<std::string> constraint_units;
@@ -405,7 +408,9 @@ bool Simulation::step() {
   const auto t1 = Clock::now();
   // 4. record
   I.record_commands(t);
-  I.record_contacts();
+  if (I.contacts_wanted) {
+    I.record_contacts();
+  }
   I.evaluate_truth(t);
   const double controller_s = out.timing.model_s + out.timing.build_s + out.timing.solve_s;
   I.controller_times.push_back(controller_s);
@@ -568,6 +573,10 @@ SimulationOutcome Simulation::run(const SimulationRunOptions& options) {
   SimulationOutcome outcome;
   outcome.ticks = I.ticks;
   const bool files = !options.out_dir.empty();
+  I.contacts_wanted = files;
+  // step() outside run() evaluates them again, also after an exception.
+  const std::unique_ptr<bool, void (*)(bool*)> again(&I.contacts_wanted,
+                                                     [](bool* wanted) { *wanted = true; });
   const SimulationRecorder recorder(*this);
   std::optional<core::CsvWriter> csv;
   if (files) {

@@ -13,12 +13,17 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "odilab/plants/robot_description.hpp"
 #include "odilab/plants/simbody_robot_model.hpp"
+#include "odilab/studies/scenario_run.hpp"
+#include "scratch.hpp"
 
 namespace odilab::studies::testing {
 
@@ -72,6 +77,73 @@ inline CsvTable read_csv_table(const std::filesystem::path& path) {
     t.ragged = t.ragged || t.rows.back().size() != t.header.size();
   }
   return t;
+}
+
+/// The configuration recorded in `row` of a simulation.csv: a floating base's 7 coordinates
+/// (q_base_qw_1 .. q_base_z_m), then every joint's by its q_NAME_rad column (revolute joints).
+inline Eigen::VectorXd recorded_configuration(const core::RobotModel& model, const CsvTable& csv,
+                                              std::size_t row) {
+  Eigen::VectorXd q(model.nq());
+  if (model.floating_base()) {
+    const char* base[] = {"q_base_qw_1", "q_base_qx_1", "q_base_qy_1", "q_base_qz_1",
+                          "q_base_x_m",  "q_base_y_m",  "q_base_z_m"};
+    for (Eigen::Index i = 0; i < 7; ++i) {
+      q[i] = csv.num(row, csv.col(base[i]));
+    }
+  }
+  for (const core::JointInfo& j : model.joints()) {
+    q[j.q_index] = csv.num(row, csv.col("q_" + j.name + "_rad"));
+  }
+  return q;
+}
+
+/// The limits (lower, upper) of every joint with a <limit> element, by name, read from the URDF
+/// file's text (not through odilab's loader).
+inline std::map<std::string, std::pair<double, double>> urdf_joint_limits(
+    const std::filesystem::path& urdf) {
+  const std::string xml = read_text(urdf);
+  std::map<std::string, std::pair<double, double>> out;
+  std::size_t pos = 0;
+  while ((pos = xml.find("<joint name=\"", pos)) != std::string::npos) {
+    const std::size_t name_end = xml.find('"', pos + 13);
+    const std::string name = xml.substr(pos + 13, name_end - pos - 13);
+    const std::size_t end = xml.find("</joint>", pos);
+    const std::size_t limit = xml.find("<limit ", pos);
+    pos = name_end;
+    if (limit >= end) {
+      continue;
+    }
+    const std::string tag = xml.substr(limit, xml.find("/>", limit) - limit);
+    const auto attr = [&](const std::string& key) {
+      return std::stod(tag.substr(tag.find(" " + key + "=\"") + key.size() + 3));
+    };
+    out[name] = {attr("lower"), attr("upper")};
+  }
+  return out;
+}
+
+/// One scenario case run with its files in DIR/NAME: simulation.csv, summary.json's
+/// qp.failures, the study's report and the robot's tree.
+struct CaseRun {
+  CsvTable csv;
+  long qp_failures = -1;
+  CaseReport report;
+  plants::KinematicTree tree;
+};
+
+inline CaseRun run_case(const Scenario& scenario, const Scratch& dir, const std::string& name) {
+  ScenarioRun study(scenario);
+  SimulationRunOptions options;
+  options.out_dir = dir / name;
+  const SimulationOutcome outcome = study.run(options);
+  EXPECT_EQ(outcome.ticks_done, outcome.ticks);
+  CaseRun r;
+  r.csv = read_csv_table(dir / name / "simulation.csv");
+  r.qp_failures =
+      nlohmann::json::parse(read_text(dir / name / "summary.json"))["qp"]["failures"].get<long>();
+  r.report = study.report(name);
+  r.tree = scenario.tree;
+  return r;
 }
 
 /// Smallest distance over the CSV's ticks between the spheres of `links` and a sphere

@@ -21,7 +21,6 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <nlohmann/json.hpp>
 
 #include "mesh_files.hpp"
 #include "odilab/core/error.hpp"
@@ -33,8 +32,10 @@
 namespace odilab::studies {
 namespace {
 
+using testing::CaseRun;
 using testing::CsvTable;
 using testing::read_csv_table;
+using testing::run_case;
 using testing::Scratch;
 
 /// Short runs: 2.5 s of the shipped iiwa14 scenario.
@@ -74,27 +75,6 @@ Geometry geometry(const Scenario& s) {
   return g;
 }
 
-struct CaseRun {
-  CsvTable csv;
-  long qp_failures = -1;  ///< summary.json's qp.failures
-  CaseReport report;
-};
-
-CaseRun run_case(const Scenario& scenario, const Scratch& dir, const std::string& name) {
-  ScenarioRun study(scenario);
-  SimulationRunOptions options;
-  options.out_dir = dir / name;
-  const SimulationOutcome outcome = study.run(options);
-  EXPECT_EQ(outcome.ticks_done, outcome.ticks);
-  CaseRun r;
-  r.csv = read_csv_table(dir / name / "simulation.csv");
-  r.qp_failures =
-      nlohmann::json::parse(testing::read_text(dir / name / "summary.json"))["qp"]["failures"]
-          .get<long>();
-  r.report = study.report(name);
-  return r;
-}
-
 const GroupReport& group(const CaseReport& r, const std::string& name) {
   for (const GroupReport& g : r.groups) {
     if (g.name == name) {
@@ -103,24 +83,6 @@ const GroupReport& group(const CaseReport& r, const std::string& name) {
   }
   ADD_FAILURE() << "no group " << name;
   return r.groups.front();
-}
-
-/// URDF joint limits read from the file's text (not through odilab's loader).
-std::vector<std::pair<double, double>> iiwa_limits() {
-  const std::string xml = testing::read_text(testing::kIiwa14);
-  std::vector<std::pair<double, double>> out;
-  std::size_t pos = 0;
-  while ((pos = xml.find("<limit ", pos)) != std::string::npos) {
-    const std::size_t end = xml.find("/>", pos);
-    const std::string tag = xml.substr(pos, end - pos);
-    const auto attr = [&](const std::string& name) {
-      const std::size_t a = tag.find(" " + name + "=\"");
-      return std::stod(tag.substr(a + name.size() + 3));
-    };
-    out.emplace_back(attr("lower"), attr("upper"));
-    pos = end;
-  }
-  return out;
 }
 
 void expect_safe_run(const CaseRun& r, const Geometry& c, double tolerance_m) {
@@ -139,7 +101,7 @@ void expect_safe_run(const CaseRun& r, const Geometry& c, double tolerance_m) {
   long collision_active = 0;
   long joint_active = 0;
   double closest_joint = 1e9;
-  const auto limits = iiwa_limits();
+  const auto limits = testing::urdf_joint_limits(testing::kIiwa14);
   ASSERT_EQ(limits.size(), 7U);
   for (std::size_t k = 0; k < r.csv.rows.size(); ++k) {
     EXPECT_EQ(r.csv.rows[k][r.csv.col("qp_status")], "Optimal") << "tick " << k;
@@ -154,11 +116,11 @@ void expect_safe_run(const CaseRun& r, const Geometry& c, double tolerance_m) {
         joint_active += r.csv.rows[k][col] == "1";
       }
     }
-    for (int j = 0; j < 7; ++j) {
-      const double q = r.csv.num(k, r.csv.col("q_iiwa_joint_" + std::to_string(j + 1) + "_rad"));
-      EXPECT_GE(q, limits[j].first) << "joint " << j + 1 << " tick " << k;
-      EXPECT_LE(q, limits[j].second) << "joint " << j + 1 << " tick " << k;
-      closest_joint = std::min({closest_joint, q - limits[j].first, limits[j].second - q});
+    for (const auto& [joint, bounds] : limits) {
+      const double q = r.csv.num(k, r.csv.col("q_" + joint + "_rad"));
+      EXPECT_GE(q, bounds.first) << joint << " tick " << k;
+      EXPECT_LE(q, bounds.second) << joint << " tick " << k;
+      closest_joint = std::min({closest_joint, q - bounds.first, bounds.second - q});
     }
   }
   EXPECT_GT(collision_active, 0);

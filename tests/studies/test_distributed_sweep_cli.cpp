@@ -195,6 +195,26 @@ class MpiSweep : public ::testing::Test {
   }
 };
 
+/// kScalarSweep with 4 x SEEDS cases of t_end seconds, written to DIR/NAME.
+void write_scalar_sweep(const Scratch& dir, const std::string& name, const std::string& seeds,
+                        const std::string& t_end) {
+  std::string config = kScalarSweep;
+  config.replace(config.find("seed = 1:25:25"), 14, "seed = " + seeds);
+  config.replace(config.find("t_end = 0.5"), 11, "t_end = " + t_end);
+  dir.write(name, config);
+}
+
+/// Resumes DIR/two with 2 ranks: it says it kept `kept` cases, and ends with the bytes of DIR/one.
+void expect_resumes_to_the_bytes_of_one(const Scratch& dir, const std::string& config,
+                                        std::size_t kept) {
+  const CliRun resumed = run_command(
+      mpirun(2),
+      {"sweep", "--config", config, "--out", "two", "--threads", "1", "--progress", "never"}, dir);
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find(std::to_string(kept) + " resumed"), std::string::npos) << resumed.out;
+  EXPECT_EQ(read_text(dir / "two" / "sweep.csv"), read_text(dir / "one" / "sweep.csv"));
+}
+
 TEST_F(MpiSweep, TwoRanksGiveTheBytesOfOneProcess) {
   const Scratch dir;
   dir.write("scalar.ini", kScalarSweep);
@@ -245,10 +265,7 @@ TEST_F(MpiSweep, AKilledRankLeavesAJournalThatResumesToTheSameBytes) {
   const Scratch dir;
   // 4 x 500 cases of 5 s in chunks of 10: hundreds of chunks, so that rank 1 dies with cases
   // still to come even when it starts late on a loaded machine.
-  std::string config = kScalarSweep;
-  config.replace(config.find("seed = 1:25:25"), 14, "seed = 1:500:500");
-  config.replace(config.find("t_end = 0.5"), 11, "t_end = 5");
-  dir.write("big.ini", config);
+  write_scalar_sweep(dir, "big.ini", "1:500:500", "5");
   ASSERT_EQ(
       odilab({"sweep", "--config", "big.ini", "--out", "one", "--progress", "never"}, dir).code, 0);
   const CliRun killed = run_command(
@@ -262,13 +279,7 @@ TEST_F(MpiSweep, AKilledRankLeavesAJournalThatResumesToTheSameBytes) {
   EXPECT_LT(kept, 2000U);
   // Rank 0 named what was running when the job was torn down.
   EXPECT_NE(killed.err.find("on rank 1"), std::string::npos) << killed.err;
-  const CliRun resumed = run_command(
-      mpirun(2),
-      {"sweep", "--config", "big.ini", "--out", "two", "--threads", "1", "--progress", "never"},
-      dir);
-  ASSERT_EQ(resumed.code, 0) << resumed.err;
-  EXPECT_NE(resumed.out.find(std::to_string(kept) + " resumed"), std::string::npos) << resumed.out;
-  EXPECT_EQ(read_text(dir / "two" / "sweep.csv"), read_text(dir / "one" / "sweep.csv"));
+  expect_resumes_to_the_bytes_of_one(dir, "big.ini", kept);
 }
 
 TEST_F(MpiSweep, ACaseThatThrowsIsNamedAndTheJournalKeepsEveryCaseBeforeIt) {
@@ -299,21 +310,12 @@ TEST_F(MpiSweep, ACaseThatThrowsIsNamedAndTheJournalKeepsEveryCaseBeforeIt) {
     end_of_kept = one.find('\n', end_of_kept) + 1;
   }
   EXPECT_EQ(kept, one.substr(0, end_of_kept));
-  const CliRun resumed = run_command(
-      mpirun(2),
-      {"sweep", "--config", "s.ini", "--out", "two", "--threads", "1", "--progress", "never"}, dir);
-  ASSERT_EQ(resumed.code, 0) << resumed.err;
-  EXPECT_NE(resumed.out.find(std::to_string(first_failed) + " resumed"), std::string::npos)
-      << resumed.out;
-  EXPECT_EQ(read_text(dir / "two" / "sweep.csv"), one);
+  expect_resumes_to_the_bytes_of_one(dir, "s.ini", first_failed);
 }
 
 TEST_F(MpiSweep, AnInterruptStopsEveryRankAndTheJournalResumesToTheSameBytes) {
   const Scratch dir;
-  std::string config = kScalarSweep;
-  config.replace(config.find("seed = 1:25:25"), 14, "seed = 1:125:125");
-  config.replace(config.find("t_end = 0.5"), 11, "t_end = 600");  // 500 cases, 4 s
-  dir.write("big.ini", config);
+  write_scalar_sweep(dir, "big.ini", "1:125:125", "600");  // 500 cases, 4 s
   ASSERT_EQ(
       odilab({"sweep", "--config", "big.ini", "--out", "one", "--progress", "never"}, dir).code, 0);
   // SIGTERM (what Ctrl-C is to odilab; a background job of a script ignores SIGINT) to mpirun,
@@ -331,13 +333,7 @@ TEST_F(MpiSweep, AnInterruptStopsEveryRankAndTheJournalResumesToTheSameBytes) {
   const std::size_t kept = read_csv_table(dir / "two" / "sweep.csv.partial").rows.size();
   EXPECT_GE(kept, 20U);
   EXPECT_LT(kept, 500U);
-  const CliRun resumed = run_command(
-      mpirun(2),
-      {"sweep", "--config", "big.ini", "--out", "two", "--threads", "1", "--progress", "never"},
-      dir);
-  ASSERT_EQ(resumed.code, 0) << resumed.err;
-  EXPECT_NE(resumed.out.find(std::to_string(kept) + " resumed"), std::string::npos) << resumed.out;
-  EXPECT_EQ(read_text(dir / "two" / "sweep.csv"), read_text(dir / "one" / "sweep.csv"));
+  expect_resumes_to_the_bytes_of_one(dir, "big.ini", kept);
 }
 
 TEST_F(MpiSweep, AConfigErrorIsOneLineFromRankZeroAndExitTwo) {

@@ -24,7 +24,6 @@
 #include <fstream>
 #include <limits>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <utility>
@@ -43,8 +42,10 @@ namespace odilab::studies {
 namespace {
 
 using Eigen::Vector3d;
+using testing::CaseRun;
 using testing::CsvTable;
 using testing::read_csv_table;
+using testing::run_case;
 using testing::Scratch;
 
 const std::filesystem::path kJvrc1 = testing::kSourceDir / "data/robots/jvrc1";
@@ -156,46 +157,15 @@ double hull_distance(const Hull& A, const Eigen::Isometry3d& pa, const Hull& B,
   return d;
 }
 
-/// URDF joint limits by name, read from the file's text (not through odilab's loader).
-std::map<std::string, std::pair<double, double>> urdf_limits() {
-  const std::string xml = testing::read_text(kJvrc1 / "jvrc1.urdf");
-  std::map<std::string, std::pair<double, double>> out;
-  std::size_t pos = 0;
-  while ((pos = xml.find("<joint name=\"", pos)) != std::string::npos) {
-    const std::size_t name_end = xml.find('"', pos + 13);
-    const std::string name = xml.substr(pos + 13, name_end - pos - 13);
-    const std::size_t end = xml.find("</joint>", pos);
-    const std::size_t limit = xml.find("<limit ", pos);
-    if (limit < end && xml.find("type=\"revolute\"", pos) < end) {
-      const std::string tag = xml.substr(limit, xml.find("/>", limit) - limit);
-      const auto attr = [&](const std::string& key) {
-        return std::stod(tag.substr(tag.find(" " + key + "=\"") + key.size() + 3));
-      };
-      out[name] = {attr("lower"), attr("upper")};
-    }
-    pos = end;
-  }
-  return out;
-}
-
-/// The model at the recorded configuration of `row` (the base's 7 coordinates, then every
-/// joint's by its CSV column), at rest.
+/// The model at the recorded configuration of `row`, at rest.
 void set_recorded_state(plants::SimbodyRobotModel& model, const CsvTable& csv, std::size_t row) {
-  const char* base[] = {"q_base_qw_1", "q_base_qx_1", "q_base_qy_1", "q_base_qz_1",
-                        "q_base_x_m",  "q_base_y_m",  "q_base_z_m"};
-  Eigen::VectorXd q(model.nq());
-  for (Eigen::Index i = 0; i < 7; ++i) {
-    q[i] = csv.num(row, csv.col(base[i]));
-  }
-  for (const core::JointInfo& j : model.joints()) {
-    q[j.q_index] = csv.num(row, csv.col("q_" + j.name + "_rad"));
-  }
-  model.set_state(q, Eigen::VectorXd::Zero(model.nv()));
+  model.set_state(testing::recorded_configuration(model, csv, row),
+                  Eigen::VectorXd::Zero(model.nv()));
 }
 
 /// Every joint within the URDF limits read from the file's text, at every recorded tick.
 void expect_within_urdf_limits(const CsvTable& csv) {
-  for (const auto& [joint, bounds] : urdf_limits()) {
+  for (const auto& [joint, bounds] : testing::urdf_joint_limits(kJvrc1 / "jvrc1.urdf")) {
     if (!csv.has("q_" + joint + "_rad")) {
       continue;  // a mimic joint: no coordinate of its own
     }
@@ -251,32 +221,14 @@ Vector3d centre_of_mass(const plants::SimbodyRobotModel& model,
   return sum / total;
 }
 
-struct CaseRun {
-  CsvTable csv;
-  long qp_failures = -1;
-  plants::KinematicTree tree;
-};
-
 CaseRun run_shipped(const std::string& scenario, analysis::FormulationKind formulation,
                     const Scratch& dir) {
   std::filesystem::path file;
   ConfigNode document = load_scenario_document(scenario, "test", &file);
   document.erase("comparison");
   apply_setting(document, "formulation", std::string(analysis::to_string(formulation)), "test");
-  const Scenario s = read_scenario(document, file);
-  ScenarioRun study(s);
-  SimulationRunOptions options;
-  const std::string name(analysis::to_string(formulation));
-  options.out_dir = dir / name;
-  const SimulationOutcome outcome = study.run(options);
-  EXPECT_EQ(outcome.ticks_done, outcome.ticks);
-  CaseRun r;
-  r.csv = read_csv_table(dir / name / "simulation.csv");
-  r.qp_failures =
-      nlohmann::json::parse(testing::read_text(dir / name / "summary.json"))["qp"]["failures"]
-          .get<long>();
-  r.tree = s.tree;
-  return r;
+  return run_case(read_scenario(document, file), dir,
+                  std::string(analysis::to_string(formulation)));
 }
 
 void expect_physics(const CaseRun& r) {

@@ -54,16 +54,7 @@ TEST(Jvrc1Scenario, WeldedFeetStayWhereTheyStartAndTheStanceIsThePresets) {
 
   plants::SimbodyRobotModel model(s.tree);
   const auto q_of_row = [&](std::size_t r) {
-    Eigen::VectorXd q(model.nq());
-    const char* base[] = {"q_base_qw_1", "q_base_qx_1", "q_base_qy_1", "q_base_qz_1",
-                          "q_base_x_m",  "q_base_y_m",  "q_base_z_m"};
-    for (Eigen::Index i = 0; i < 7; ++i) {
-      q[i] = csv.num(r, csv.col(base[i]));
-    }
-    for (const core::JointInfo& j : model.joints()) {
-      q[j.q_index] = csv.num(r, csv.col("q_" + j.name + "_rad"));
-    }
-    return q;
+    return testing::recorded_configuration(model, csv, r);
   };
   // The stance of the preset (data/robots/jvrc1/jvrc1.robot.yaml, mc_rtc's half-sitting).
   const Eigen::VectorXd q_first = q_of_row(0);
@@ -114,16 +105,7 @@ TEST(Jvrc1Scenario, OnUnilateralFeetTheGroundCarriesTheWeightWithinTheSoles) {
     plants::SimbodyRobotModel model(s.tree);
     const double weight = model.total_mass() * 9.81;
     const auto q_of_row = [&](std::size_t r) {
-      Eigen::VectorXd q(model.nq());
-      const char* base[] = {"q_base_qw_1", "q_base_qx_1", "q_base_qy_1", "q_base_qz_1",
-                            "q_base_x_m",  "q_base_y_m",  "q_base_z_m"};
-      for (Eigen::Index i = 0; i < 7; ++i) {
-        q[i] = csv.num(r, csv.col(base[i]));
-      }
-      for (const core::JointInfo& j : model.joints()) {
-        q[j.q_index] = csv.num(r, csv.col("q_" + j.name + "_rad"));
-      }
-      return q;
+      return testing::recorded_configuration(model, csv, r);
     };
     // At t = 0 the lowest corner of the two soles is on the ground (z = 0).
     model.set_state(q_of_row(0), Eigen::VectorXd::Zero(model.nv()));

@@ -211,7 +211,8 @@ class Simulation {
   double last_integration_s() const noexcept;
   /// The wrench [torque; force] [N m; N] of the ground on each foot (the order of
   /// contacts.feet), world frame, at the foot frame's origin, at the start of the last tick
-  /// (its state, under the command held until then); empty without contacts.
+  /// (its state, under the command held until then); empty without contacts. Not evaluated
+  /// (left as they were) while run() writes no files.
   const std::vector<core::Vector6d>& contact_wrenches() const noexcept;
   /// Unilateral contacts: each foot's contact (normal force, centre of pressure, friction
   /// ratio, in contact) at the same instant; empty for the other contact models.
